@@ -1,0 +1,34 @@
+# geosmc — every target bootstraps its own virtual environment (.venv) on first use.
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+OUT    ?= out
+
+.PHONY: all demo test bench fmus clean report
+
+all: test
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+venv: $(STAMP)
+
+fmus: $(STAMP)
+	$(PY) -m geosmc.fmu_build --out build/fmus
+
+demo: $(STAMP) fmus
+	$(PY) -m geosmc.cli demo --out $(OUT)
+
+test: $(STAMP) fmus
+	$(PY) -m pytest -q -m "not slow" tests
+
+bench: $(STAMP) fmus
+	$(PY) -m geosmc.cli bench --out $(OUT)/bench
+
+clean:
+	rm -rf $(VENV) build $(OUT) .pytest_cache .hypothesis *.egg-info
+	find . -name __pycache__ -type d -prune -exec rm -rf {} +
