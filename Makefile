@@ -18,7 +18,7 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 fmus: $(STAMP)
-	$(PY) -m geosmc.fmu_build --out build/fmus
+	$(PY) fmu_src/build.py --out build/fmus
 
 demo: $(STAMP) fmus
 	$(PY) -m geosmc.cli demo --out $(OUT)

@@ -1,0 +1,83 @@
+"""The one result type returned by every way of running a closed loop (Python simulator, FMU co-simulation)."""
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+# Columns every scenario writes to result.csv, in this order (SI units). Public interface: keep the names.
+REQUIRED_COLUMNS = ("t", "pose_error_fro", "xi_e_norm", "varsigma_norm", "tau_norm")
+
+
+@dataclass
+class SimulationResult:
+    """Time series of a closed-loop run.
+
+    t : (N,) sample times, s.
+    series : name -> (N,) or (N, k) array. Always contains ``pose_error_fro`` (‖I − g_e‖_F), ``xi_e_norm``
+        (‖ξ_e‖), ``varsigma_norm`` (‖ς‖ or ‖ς̄‖), ``tau_norm`` (‖τ‖, N m), ``V_G``, ``W``, ``tau`` (N, m) and the
+        plant state columns of the system (e.g. ``R`` (N, 9), ``Omega``, ``phi_dot`` or ``x``, ``y``, ``theta``,
+        ``sigma_dot``).
+    meta : parameters, gains, solver settings, backend name, wall time.
+    """
+
+    t: np.ndarray
+    series: dict = field(default_factory=dict)
+    meta: dict = field(default_factory=dict)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.series[name]
+
+    def final(self) -> dict:
+        """Final value of each scalar series."""
+        return {k: float(np.asarray(v)[-1]) for k, v in self.series.items() if np.asarray(v).ndim == 1}
+
+    def columns(self) -> dict:
+        """Flatten into named scalar columns; vector series become ``name[1]`` .. ``name[k]`` (1-based)."""
+        cols = {"t": np.asarray(self.t, dtype=float)}
+        for name, v in self.series.items():
+            v = np.asarray(v, dtype=float)
+            if v.ndim == 1:
+                cols[name] = v
+            else:
+                v = v.reshape(len(self.t), -1)
+                for j in range(v.shape[1]):
+                    cols[f"{name}[{j + 1}]"] = v[:, j]
+        return cols
+
+    def to_csv(self, path) -> None:
+        cols = self.columns()
+        names = list(REQUIRED_COLUMNS) + [n for n in cols if n not in REQUIRED_COLUMNS]
+        missing = [n for n in REQUIRED_COLUMNS if n not in cols]
+        if missing:
+            raise ValueError(f"result is missing required columns {missing}")
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with path.open("w", newline="") as fh:
+            wr = csv.writer(fh)
+            wr.writerow(names)
+            data = np.column_stack([cols[n] for n in names])
+            for row in data:
+                wr.writerow([repr(float(x)) for x in row])
+
+    def write_summary(self, path, extra: dict | None = None) -> dict:
+        summary = {"meta": _jsonable(self.meta), "final": self.final()}
+        if extra:
+            summary.update(_jsonable(extra))
+        Path(path).write_text(json.dumps(summary, indent=2, sort_keys=True))
+        return summary
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, (np.floating, np.integer)):
+        return obj.item()
+    return obj
