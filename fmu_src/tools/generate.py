@@ -1,0 +1,349 @@
+#!/usr/bin/env python3
+"""Generate modelDescription.xml and the C header vr.h from ONE declaration.
+
+Each model folder fmu_src/<Model>/ holds variables.json -- the single source of
+truth for the model's variables. From it this script writes
+
+  <out>/<Model>/modelDescription.xml   (FMI 2.0, CS + ME in one binary)
+  <out>/<Model>/vr.h                   (value references, start values, names,
+                                        causalities, state/derivative tables)
+
+so the XML and the C code cannot disagree.
+
+variables.json format::
+
+  {
+    "name": "Spacecraft3RW", "description": "...",
+    "stopTime": 10.0, "stepSize": 0.01,
+    "variables": [
+      {"name": "tau", "shape": [3], "causality": "input", "start": 0.0,
+       "unit": "N.m", "description": "..."},
+      {"name": "p", "shape": [3], "causality": "output", "state": true},
+      {"name": "mode", "type": "Integer", "causality": "parameter", "start": 1},
+      ...
+    ]
+  }
+
+* shape [n] -> names v[1]..v[n]; shape [n,m] -> v[1,1]..v[n,m] (row-major).
+* "start" is a scalar (broadcast) or a flat row-major list.
+* "state": true -> a continuous state; the generator adds der(v[i]) locals.
+* Outputs depend on all states (models with states) or on all inputs (models
+  without states, i.e. direct feedthrough); derivatives depend on states and
+  inputs. "depends": [names...] overrides this per variable (base names).
+* Parameters are causality="parameter", variability="fixed", initial="exact".
+* Outputs / states / derivatives without start are initial="calculated".
+"""
+import argparse
+import hashlib
+import json
+import math
+import os
+import sys
+from xml.sax.saxutils import quoteattr
+
+UNITS = {"N.m", "rad", "rad/s", "rad/s2", "kg.m2", "kg", "m", "s", "m/s",
+         "m/s2", "1/s", "N.m.s", "J"}
+
+
+def expand(var):
+    shape = var.get("shape", [])
+    base = var["name"]
+    if not shape:
+        return [(base, base, ())]
+    out = []
+    if len(shape) == 1:
+        for i in range(shape[0]):
+            out.append((f"{base}[{i + 1}]", f"{base}_{i + 1}", (i,)))
+    elif len(shape) == 2:
+        for i in range(shape[0]):
+            for j in range(shape[1]):
+                out.append((f"{base}[{i + 1},{j + 1}]", f"{base}_{i + 1}_{j + 1}", (i, j)))
+    else:
+        raise ValueError("only 1-D and 2-D arrays are supported")
+    return out
+
+
+def fmt_real(x):
+    if isinstance(x, bool):
+        raise ValueError("boolean start for Real")
+    x = float(x)
+    if not math.isfinite(x):
+        raise ValueError("non-finite start value")
+    r = repr(x)
+    return r
+
+
+def c_real(x):
+    r = fmt_real(x)
+    if "e" not in r and "." not in r and "inf" not in r:
+        r += ".0"
+    return r
+
+
+class Scalar:
+    def __init__(self, **kw):
+        self.__dict__.update(kw)
+
+
+def build(decl):
+    scalars = []  # in ModelVariables order
+    real_vr = 0
+    int_vr = 0
+    states = []
+    for var in decl["variables"]:
+        typ = var.get("type", "Real")
+        caus = var["causality"]
+        elems = expand(var)
+        start = var.get("start")
+        if start is not None and not isinstance(start, list):
+            start = [start] * len(elems)
+        if start is not None and len(start) != len(elems):
+            raise ValueError(f"{var['name']}: start has wrong length")
+        for k, (name, cname, idx) in enumerate(elems):
+            s = Scalar(name=name, cname=cname, base=var["name"], type=typ,
+                       causality=caus, unit=var.get("unit"),
+                       description=var.get("description", ""),
+                       start=None if start is None else start[k],
+                       state=bool(var.get("state")), depends=var.get("depends"),
+                       derivative_of=None)
+            if typ == "Real":
+                s.vr = real_vr
+                real_vr += 1
+            elif typ == "Integer":
+                s.vr = int_vr
+                int_vr += 1
+            else:
+                raise ValueError("unsupported type " + typ)
+            scalars.append(s)
+            if s.state:
+                states.append(s)
+    # derivatives
+    ders = []
+    for st in states:
+        d = Scalar(name=f"der({st.name})", cname=f"der_{st.cname}", base=f"der({st.base})",
+                   type="Real", causality="local", unit=None,
+                   description=f"derivative of {st.name}", start=None, state=False,
+                   depends=None, derivative_of=st)
+        d.vr = real_vr
+        real_vr += 1
+        ders.append(d)
+    scalars.extend(ders)
+    for k, s in enumerate(scalars):
+        s.index = k + 1  # 1-based ModelVariables index
+    return scalars, states, ders, real_vr, int_vr
+
+
+def variability(s):
+    if s.causality == "parameter":
+        return "fixed"
+    if s.type == "Integer":
+        return "discrete"
+    return "continuous"
+
+
+def initial(s):
+    if s.causality == "parameter":
+        return "exact"
+    if s.causality == "input":
+        return None
+    if s.start is None:
+        return "calculated"
+    return "exact"
+
+
+def deps_for(s, scalars, states, inputs):
+    if s.depends is not None:
+        return [x for x in scalars if x.base in s.depends]
+    if s.derivative_of is not None:
+        return states + inputs
+    # outputs
+    return states if states else inputs
+
+
+def write_xml(decl, scalars, states, ders, guid, sources):
+    name = decl["name"]
+    inputs = [s for s in scalars if s.causality == "input"]
+    L = []
+    L.append('<?xml version="1.0" encoding="UTF-8"?>')
+    L.append('<fmiModelDescription fmiVersion="2.0" modelName=%s guid=%s description=%s '
+             'generationTool="geosmc fmu_src/tools/generate.py" variableNamingConvention="structured" '
+             'numberOfEventIndicators="0">'
+             % (quoteattr(name), quoteattr(guid), quoteattr(decl.get("description", ""))))
+    src = "".join(f'\n      <File name="{f}"/>' for f in sources)
+    for kind, extra in (("ModelExchange", ' completedIntegratorStepNotNeeded="true"'),
+                        ("CoSimulation", ' canHandleVariableCommunicationStepSize="true"')):
+        L.append(f'  <{kind} modelIdentifier="{name}" canNotUseMemoryManagementFunctions="false"'
+                 f'{extra}>')
+        L.append(f'    <SourceFiles>{src}\n    </SourceFiles>')
+        L.append(f'  </{kind}>')
+    units = sorted({s.unit for s in scalars if s.unit})
+    if units:
+        L.append('  <UnitDefinitions>')
+        for u in units:
+            L.append(f'    <Unit name={quoteattr(u)}/>')
+        L.append('  </UnitDefinitions>')
+    L.append('  <LogCategories>')
+    L.append('    <Category name="logStatusError" description="errors (bad input, bad parameters, call sequence)"/>')
+    L.append('    <Category name="logStatusWarning" description="warnings"/>')
+    L.append('    <Category name="logEvents" description="informational messages"/>')
+    L.append('  </LogCategories>')
+    L.append('  <DefaultExperiment startTime="0" stopTime="%s" stepSize="%s"/>'
+             % (decl.get("stopTime", 10.0), decl.get("stepSize", 0.01)))
+    L.append('  <ModelVariables>')
+    for s in scalars:
+        attrs = f'name={quoteattr(s.name)} valueReference="{s.vr}" causality="{s.causality}" variability="{variability(s)}"'
+        ini = initial(s)
+        if ini:
+            attrs += f' initial="{ini}"'
+        if s.description:
+            attrs += f' description={quoteattr(s.description)}'
+        inner = []
+        if s.type == "Real":
+            if s.unit:
+                inner.append(f'unit={quoteattr(s.unit)}')
+            if s.derivative_of is not None:
+                inner.append(f'derivative="{s.derivative_of.index}"')
+            if s.start is not None:
+                inner.append(f'start="{fmt_real(s.start)}"')
+        else:
+            if s.start is not None:
+                inner.append(f'start="{int(s.start)}"')
+        L.append(f'    <!-- index {s.index} -->')
+        L.append(f'    <ScalarVariable {attrs}>')
+        L.append(f'      <{s.type} {" ".join(inner)}/>')
+        L.append('    </ScalarVariable>')
+    L.append('  </ModelVariables>')
+    L.append('  <ModelStructure>')
+
+    def unknown(s, with_deps=True):
+        if not with_deps:
+            return f'      <Unknown index="{s.index}"/>'
+        d = deps_for(s, scalars, states, inputs)
+        dl = " ".join(str(x.index) for x in d)
+        kinds = " ".join("dependent" for _ in d)
+        return f'      <Unknown index="{s.index}" dependencies="{dl}" dependenciesKind="{kinds}"/>'
+
+    outs = [s for s in scalars if s.causality == "output"]
+    if outs:
+        L.append('    <Outputs>')
+        L += [unknown(s) for s in outs]
+        L.append('    </Outputs>')
+    if ders:
+        L.append('    <Derivatives>')
+        L += [unknown(s) for s in ders]
+        L.append('    </Derivatives>')
+    init = []
+    for s in scalars:
+        if (s.causality == "output" or s.state or s.derivative_of is not None) and initial(s) == "calculated":
+            init.append(s)
+    init.sort(key=lambda s: s.index)
+    if init:
+        # dependencies omitted: depend on all knowns (parameters, inputs, start values)
+        L.append('    <InitialUnknowns>')
+        L += [unknown(s, with_deps=False) for s in init]
+        L.append('    </InitialUnknowns>')
+    L.append('  </ModelStructure>')
+    L.append('</fmiModelDescription>')
+    return "\n".join(L) + "\n"
+
+
+def write_header(decl, scalars, states, ders, n_real, n_int, guid):
+    name = decl["name"]
+    reals = [s for s in scalars if s.type == "Real"]
+    ints = [s for s in scalars if s.type == "Integer"]
+    kind = {"input": "VK_INPUT", "output": "VK_OUTPUT", "parameter": "VK_PARAMETER", "local": "VK_LOCAL"}
+    H = []
+    H.append(f"/* GENERATED by fmu_src/tools/generate.py from fmu_src/{name}/variables.json -- do not edit */")
+    H.append("#ifndef GEOSMC_VR_H")
+    H.append("#define GEOSMC_VR_H")
+    H.append(f'#define MODEL_IDENTIFIER_STR "{name}"')
+    H.append(f'#define MODEL_GUID "{guid}"')
+    H.append(f"#define N_REAL {n_real}")
+    H.append(f"#define N_INTEGER {n_int}")
+    H.append(f"#define N_STATES {len(states)}")
+    H.append("#define N_INTEGER_ALLOC (N_INTEGER > 0 ? N_INTEGER : 1)")
+    H.append("#define N_STATES_ALLOC (N_STATES > 0 ? N_STATES : 1)")
+    H.append("enum { VK_INPUT = 1, VK_OUTPUT = 2, VK_PARAMETER = 3, VK_LOCAL = 4 };")
+    H.append("/* Real value references (one per scalar; arrays row-major, VR_<name> = first element) */")
+    seen = set()
+    for s in reals:
+        H.append(f"#define VR_{s.cname} {s.vr}")
+        b = s.cname if s.derivative_of is None else None
+        if s.base not in seen and s.derivative_of is None and s.name != s.base:
+            H.append(f"#define VR_{s.base} {s.vr}")
+        seen.add(s.base)
+        del b
+    H.append("/* Integer value references */")
+    for s in ints:
+        H.append(f"#define VRI_{s.cname} {s.vr}")
+    H.append("static const double REAL_START[N_REAL] = {")
+    H.append(",\n".join(f"    {c_real(s.start) if s.start is not None else '0.0'} /* {s.name} */" for s in reals))
+    H.append("};")
+    H.append("static const char *const REAL_NAME[N_REAL] = {")
+    H.append(",\n".join(f'    "{s.name}"' for s in reals))
+    H.append("};")
+    H.append("static const unsigned char REAL_KIND[N_REAL] = {")
+    H.append(",\n".join(f"    {kind[s.causality]}" for s in reals))
+    H.append("};")
+    if ints:
+        H.append("static const int INTEGER_START[N_INTEGER_ALLOC] = {")
+        H.append(",\n".join(f"    {int(s.start) if s.start is not None else 0} /* {s.name} */" for s in ints))
+        H.append("};")
+        H.append("static const char *const INTEGER_NAME[N_INTEGER_ALLOC] = {")
+        H.append(",\n".join(f'    "{s.name}"' for s in ints))
+        H.append("};")
+        H.append("static const unsigned char INTEGER_KIND[N_INTEGER_ALLOC] = {")
+        H.append(",\n".join(f"    {kind[s.causality]}" for s in ints))
+        H.append("};")
+    else:
+        H.append("static const int INTEGER_START[1] = {0};")
+        H.append('static const char *const INTEGER_NAME[1] = {""};')
+        H.append("static const unsigned char INTEGER_KIND[1] = {0};")
+    if states:
+        H.append("static const unsigned STATE_VR[N_STATES_ALLOC] = {" + ", ".join(str(s.vr) for s in states) + "};")
+        H.append("static const unsigned DER_VR[N_STATES_ALLOC] = {" + ", ".join(str(s.vr) for s in ders) + "};")
+    else:
+        H.append("static const unsigned STATE_VR[1] = {0};")
+        H.append("static const unsigned DER_VR[1] = {0};")
+    H.append("#endif")
+    return "\n".join(H) + "\n"
+
+
+def generate(model_dir, out_dir, sources):
+    with open(os.path.join(model_dir, "variables.json")) as f:
+        text = f.read()
+    decl = json.loads(text)
+    scalars, states, ders, n_real, n_int = build(decl)
+    names = [s.name for s in scalars]
+    if len(set(names)) != len(names):
+        raise ValueError("duplicate variable names")
+    if states and not any(s.name == "h_int" for s in scalars):
+        raise ValueError("models with states need the parameter h_int (CS step)")
+    h = hashlib.sha1((text + "|" + "|".join(sources)).encode()).hexdigest()
+    guid = "{%s-%s-%s-%s-%s}" % (h[0:8], h[8:12], h[12:16], h[16:20], h[20:32])
+    os.makedirs(out_dir, exist_ok=True)
+    xml = write_xml(decl, scalars, states, ders, guid, sources)
+    hdr = write_header(decl, scalars, states, ders, n_real, n_int, guid)
+    for fn, content in (("modelDescription.xml", xml), ("vr.h", hdr)):
+        p = os.path.join(out_dir, fn)
+        old = None
+        if os.path.exists(p):
+            with open(p) as f:
+                old = f.read()
+        if old != content:  # keep mtimes stable for incremental builds
+            with open(p, "w") as f:
+                f.write(content)
+    return decl["name"]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("model_dir")
+    ap.add_argument("out_dir")
+    ap.add_argument("--sources", nargs="*", default=[])
+    a = ap.parse_args(argv)
+    generate(a.model_dir, a.out_dir, a.sources)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

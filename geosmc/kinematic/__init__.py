@@ -1,0 +1,15 @@
+"""Kinematic controllers (ξ_u, V_G) of Def. 3.1 and a checker of its properties (i)–(iv)."""
+from .base import KinematicController
+from .so3_log import SO3LogController
+from .se2_log import SE2LogController
+from .rn_linear import RnLinearController
+from .checker import check_properties, PropertyReport
+
+__all__ = [
+    "KinematicController",
+    "SO3LogController",
+    "SE2LogController",
+    "RnLinearController",
+    "check_properties",
+    "PropertyReport",
+]

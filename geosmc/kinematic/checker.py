@@ -1,0 +1,117 @@
+"""Sample a group and measure, for each property (i)–(iv) of Def. 3.1, the worst case found.
+
+The checker reports what it measures; it does not decide the paper is right. For SE(2) it finds property (ii)
+violated (β is even, not odd) and property (i) holding only at the single point e (ξ_u has no limit there).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..lie import SE2, SO3, Rn
+
+
+def sample_group(group, n: int, rng: np.random.Generator, scale: float = 1.0) -> list:
+    """n elements: uniform on SO(3); for SE(2) and R^n: θ uniform on (−π, π), translation uniform in a box of half
+    width ``scale`` m. Mixed with near-identity (|ξ| ~ 1e-7 … 1e-2) and near-cut-locus samples."""
+    out = []
+    for i in range(n):
+        kind = i % 4
+        if group is SO3:
+            if kind == 0:
+                q = rng.normal(size=4)
+                out.append(SO3.from_quaternion(q / np.linalg.norm(q)))
+            elif kind == 1:
+                v = rng.normal(size=3)
+                out.append(SO3.exp(v / np.linalg.norm(v) * 10 ** rng.uniform(-7, -2)))
+            elif kind == 2:
+                v = rng.normal(size=3)
+                out.append(SO3.exp(v / np.linalg.norm(v) * (np.pi - 10 ** rng.uniform(-6, -1))))
+            else:
+                v = rng.normal(size=3)
+                out.append(SO3.exp(v / np.linalg.norm(v) * rng.uniform(0, np.pi)))
+        elif group is SE2:
+            if kind == 1:
+                v = rng.normal(size=3)
+                out.append(SE2.exp(v / np.linalg.norm(v) * 10 ** rng.uniform(-7, -2)))
+            elif kind == 2:
+                th = np.pi - 10 ** rng.uniform(-6, -1)
+                out.append(SE2.from_pose(*rng.uniform(-scale, scale, 2), th * rng.choice([-1, 1])))
+            else:
+                out.append(SE2.from_pose(*rng.uniform(-scale, scale, 2), rng.uniform(-np.pi, np.pi)))
+        elif isinstance(group, Rn):
+            out.append(group.from_vector(rng.normal(size=group.dim) * scale * (10 ** rng.uniform(-7, 0))))
+        else:
+            raise TypeError(f"no sampler for {group!r}")
+    return out
+
+
+@dataclass
+class PropertyReport:
+    """Measured worst cases. ``properties[name]`` = {"worst": float, "holds": bool, "detail": str}."""
+
+    controller: str
+    n_samples: int
+    properties: dict = field(default_factory=dict)
+
+    def summary(self) -> str:
+        lines = [f"{self.controller}: {self.n_samples} samples"]
+        for k, v in self.properties.items():
+            lines.append(f"  ({k}) {'holds' if v['holds'] else 'VIOLATED'}: worst = {v['worst']:.3g}  {v['detail']}")
+        return "\n".join(lines)
+
+
+def check_properties(kin, n: int = 2000, seed: int = 0, tol: float = 1e-9, in_U=None) -> PropertyReport:
+    """Measure properties (i)–(iv) of Def. 3.1 and the correctness of dV (against central differences of V).
+
+    in_U: predicate g -> bool selecting the neighbourhood U of (iv) (default: every sample off O with V > 0).
+    """
+    G = kin.group
+    rng = np.random.default_rng(seed)
+    gs = sample_group(G, n, rng)
+    e = G.identity()
+    rep = PropertyReport(type(kin).__name__, n)
+
+    # (i) at e, and along rays into e (continuity of ξ_u at e, needed for ξ_u to be a smooth feedback)
+    at_e = float(np.linalg.norm(kin.xi_u(e)))
+    ray = 0.0
+    for _ in range(64):
+        v = rng.normal(size=G.dim)
+        v /= np.linalg.norm(v)
+        ray = max(ray, float(np.linalg.norm(kin.xi_u(G.exp(1e-9 * v)))))
+    rep.properties["i"] = {"worst": at_e, "holds": at_e <= tol,
+                           "detail": f"|ξ_u(e)| = {at_e:.3g}; sup |ξ_u(exp(1e-9 η))| over 64 unit η = {ray:.3g}"
+                                     + (" (no limit at e)" if ray > 1e-6 else " (continuous at e)")}
+
+    # (ii) oddness
+    odd = [float(np.linalg.norm(kin.xi_u(G.inverse(g)) + kin.xi_u(g))) for g in gs]
+    k = int(np.argmax(odd))
+    rep.properties["ii"] = {"worst": odd[k], "holds": odd[k] <= 1e-9 * max(1.0, np.linalg.norm(kin.xi_u(gs[k]))),
+                            "detail": f"max |ξ_u(g⁻¹) + ξ_u(g)|; at log(g) = {np.round(G.log(gs[k]), 4).tolist()}"}
+
+    # (iii) descent off O ∪ {e}
+    regular = [g for g in gs if not kin.in_singular_set(g, 1e-6) and kin.V(g) > 0]
+    desc = np.array([kin.descent_rate(g) for g in regular])
+    k = int(np.argmax(desc))
+    rep.properties["iii"] = {"worst": float(desc[k]), "holds": bool(desc[k] < 0),
+                             "detail": f"max ⟨dV, −gξ_u⟩ over {len(regular)} regular samples; "
+                                       f"{int(np.sum(desc >= 0))} non-negative"}
+
+    # (iv) y(g) > 0 on U
+    U = [g for g in regular if (in_U is None or in_U(g))]
+    ys = np.array([kin.y(g) for g in U])
+    k = int(np.argmin(ys))
+    rep.properties["iv"] = {"worst": float(ys[k]), "holds": bool(ys[k] > 0),
+                            "detail": f"inf y(g) over {len(U)} samples of U; sup y = {np.max(ys):.4g}"}
+
+    # dV is the differential of V (central differences along body directions)
+    errs = []
+    for g in regular[:200]:
+        hstep = 1e-6
+        fd = np.array([(kin.V(G.multiply(g, G.exp(hstep * ei))) - kin.V(G.multiply(g, G.exp(-hstep * ei)))) / (2 * hstep)
+                       for ei in np.eye(G.dim)])
+        errs.append(float(np.linalg.norm(fd - kin.dV(g)) / max(1e-12, np.linalg.norm(fd))))
+    rep.properties["dV"] = {"worst": max(errs), "holds": max(errs) < 1e-5,
+                            "detail": "max relative error of dV against central differences of V"}
+    return rep

@@ -1,0 +1,53 @@
+"""(R^n, +): the abelian group of translations, as a matrix Lie group of (n+1)×(n+1) homogeneous matrices."""
+from __future__ import annotations
+
+import numpy as np
+
+
+class Rn:
+    """Translations of R^n. Instances carry the dimension; elements are (n+1, n+1) homogeneous matrices."""
+
+    def __init__(self, n: int):
+        if int(n) < 1:
+            raise ValueError("Rn: n must be a positive integer")
+        self.dim = int(n)
+
+    def identity(self) -> np.ndarray:
+        return np.eye(self.dim + 1)
+
+    def from_vector(self, x) -> np.ndarray:
+        g = np.eye(self.dim + 1)
+        g[: self.dim, self.dim] = np.asarray(x, dtype=float)
+        return g
+
+    def hat(self, x) -> np.ndarray:
+        X = np.zeros((self.dim + 1, self.dim + 1))
+        X[: self.dim, self.dim] = np.asarray(x, dtype=float)
+        return X
+
+    def vee(self, X) -> np.ndarray:
+        return np.asarray(X, dtype=float)[: self.dim, self.dim].copy()
+
+    def multiply(self, a, b) -> np.ndarray:
+        return np.asarray(a) @ np.asarray(b)
+
+    def inverse(self, g) -> np.ndarray:
+        return self.from_vector(-self.log(g))
+
+    def exp(self, x) -> np.ndarray:
+        return self.from_vector(x)
+
+    def log(self, g) -> np.ndarray:
+        return np.asarray(g, dtype=float)[: self.dim, self.dim].copy()
+
+    def adjoint(self, g) -> np.ndarray:
+        return np.eye(self.dim)
+
+    def ad(self, x) -> np.ndarray:
+        return np.zeros((self.dim, self.dim))
+
+    def right_jacobian_inv(self, x) -> np.ndarray:
+        return np.eye(self.dim)
+
+    def matrix(self, g) -> np.ndarray:
+        return np.asarray(g, dtype=float)

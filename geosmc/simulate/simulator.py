@@ -1,0 +1,153 @@
+"""Closed-loop simulation on scipy's solve_ivp, continuous or sampled-data (zero-order hold).
+
+Continuous: the law is evaluated inside the ODE right-hand side; default method LSODA (switches to a stiff BDF when
+the unicycle's gradient term stiffens near convergence), rtol = 1e-9, atol = 1e-12.
+Sampled-data: the law is evaluated at t_k = k h and τ held over [t_k, t_k + h) — exactly what an FMU co-simulation
+with a direct-feedthrough controller does; the plant is integrated over each step with DOP853 (rtol 1e-10, atol 1e-12).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..validation import finite_array, positive
+from . import group_state
+from .result import SimulationResult
+
+
+@dataclass
+class InitialState:
+    """g0 ∈ G, r0, rdot0 ∈ TM (shape), p0 (momentum; empty if the system has none)."""
+
+    g0: np.ndarray
+    r0: np.ndarray
+    rdot0: np.ndarray
+    p0: np.ndarray
+
+
+class ClosedLoop:
+    """Plant (a ReducedSystem) + SlidingModeTracking law + reference, packed as one ODE."""
+
+    def __init__(self, law, reference, actuator=None):
+        self.law = law
+        self.system = law.system
+        self.reference = reference
+        self.actuator = actuator  # callable (tau, rdot) -> applied tau (saturation), or None
+        S = self.system
+        self.ng = group_state.state_size(S.group)
+        self.m = S.shape_dim
+        self.np_ = S.momentum_dim
+
+    def pack(self, x0: InitialState) -> np.ndarray:
+        S = self.system
+        return np.concatenate([group_state.to_state(S.group, x0.g0), np.asarray(x0.r0, float),
+                               np.asarray(x0.rdot0, float), np.asarray(x0.p0, float).reshape(self.np_)])
+
+    def unpack(self, y):
+        ng, m = self.ng, self.m
+        g = group_state.from_state(self.system.group, y[:ng])
+        r = y[ng:ng + m]
+        rdot = y[ng + m:ng + 2 * m]
+        p = y[ng + 2 * m:]
+        return g, r, rdot, p
+
+    def control(self, t, y):
+        g, r, rdot, p = self.unpack(y)
+        tau, diag = self.law.evaluate(g, r, rdot, p, self.reference(t), check=False)
+        return tau, diag
+
+    def applied(self, tau, rdot):
+        return tau if self.actuator is None else self.actuator(tau, rdot)
+
+    def plant_rhs(self, t, y, tau):
+        S = self.system
+        g, r, rdot, p = self.unpack(y)
+        xi = S.body_velocity(r, rdot, p)
+        tau = self.applied(tau, rdot)
+        return np.concatenate([
+            group_state.state_rate(S.group, g, xi),
+            rdot,
+            S.shape_acceleration(r, rdot, xi, p, tau),
+            S.momentum_rate(r, rdot, xi, p),
+        ])
+
+    def rhs(self, t, y):
+        tau, _ = self.control(t, y)
+        return self.plant_rhs(t, y, tau)
+
+
+def simulate(law, reference, x0: InitialState, t_end: float, *, n_out: int = 2001, sample_time: float | None = None,
+             method: str = "LSODA", rtol: float = 1e-9, atol: float = 1e-12, actuator=None,
+             t_eval=None) -> SimulationResult:
+    """Simulate the closed loop from x0 over [0, t_end] s.
+
+    sample_time: None for the continuous law; h > 0 (s) for sampled-data (ZOH) control. Output is sampled at n_out
+    equally spaced points (continuous) or at every communication point (sampled-data, thinned to ≤ n_out rows).
+    """
+    t_end = positive("t_end", t_end)
+    cl = ClosedLoop(law, reference, actuator)
+    y0 = finite_array("x0", cl.pack(x0))
+    wall0 = time.perf_counter()
+    if sample_time is None:
+        ts = np.linspace(0.0, t_end, n_out) if t_eval is None else np.asarray(t_eval, float)
+        sol = solve_ivp(cl.rhs, (0.0, t_end), y0, method=method, t_eval=ts, rtol=rtol, atol=atol)
+        if not sol.success:
+            raise RuntimeError(f"solve_ivp failed: {sol.message}")
+        Y = sol.y.T
+        taus = None
+        solver = {"mode": "continuous", "method": method, "rtol": rtol, "atol": atol, "nfev": int(sol.nfev)}
+    else:
+        h = positive("sample_time", sample_time)
+        n_steps = int(round(t_end / h))
+        if abs(n_steps * h - t_end) > 1e-9 * t_end:
+            raise ValueError(f"sample_time: t_end = {t_end} is not a multiple of h = {h}")
+        stride = max(1, n_steps // max(n_out - 1, 1))
+        ts, Y, taus = [0.0], [y0], []
+        y = y0
+        for k in range(n_steps):
+            tk = k * h
+            tau, _ = cl.control(tk, y)
+            sol = solve_ivp(cl.plant_rhs, (tk, tk + h), y, method="DOP853", rtol=1e-10, atol=1e-12, args=(tau,))
+            if not sol.success:
+                raise RuntimeError(f"solve_ivp failed at t = {tk}: {sol.message}")
+            y = sol.y[:, -1]
+            if (k + 1) % stride == 0 or k + 1 == n_steps:
+                ts.append((k + 1) * h)
+                Y.append(y)
+            if k % stride == 0:
+                taus.append(tau)
+        ts, Y = np.array(ts), np.array(Y)
+        solver = {"mode": "sampled", "sample_time": h, "plant_method": "DOP853", "rtol": 1e-10, "atol": 1e-12}
+    wall = time.perf_counter() - wall0
+    res = record(cl, ts, Y)
+    res.meta.update({"backend": "python", "solver": solver, "wall_time_s": wall, "t_end": t_end,
+                     "real_time_factor": t_end / wall if wall > 0 else float("inf")})
+    return res
+
+
+def record(cl: ClosedLoop, ts, Y) -> SimulationResult:
+    """Evaluate the law's diagnostics and the system's outputs along a trajectory."""
+    S = cl.system
+    keys = ("pose_error_fro", "xi_e_norm", "varsigma_norm", "tau_norm", "V_G", "W", "dW_dt_theory")
+    ser = {k: [] for k in keys}
+    ser.update({"tau": [], "xi_e": [], "varsigma": [], "xi_aux": []})
+    outs = {}
+    for t, y in zip(ts, Y):
+        tau, d = cl.control(t, y)
+        for k in keys:
+            ser[k].append(d[k])
+        ser["tau"].append(tau)
+        ser["xi_e"].append(d["xi_e"])
+        ser["varsigma"].append(d["varsigma"])
+        ser["xi_aux"].append(d["xi_aux"])
+        g, r, rdot, p = cl.unpack(y)
+        for k, v in S.outputs(g, r, rdot, p).items():
+            outs.setdefault(k, []).append(v)
+    series = {k: np.asarray(v) for k, v in ser.items()}
+    series.update({k: np.asarray(v) for k, v in outs.items()})
+    meta = {"system": type(S).__name__, "params": S.params() if hasattr(S, "params") else {},
+            "gains": {"lambda": cl.law.gains.lambda_, "k_s": cl.law.gains.k_s, "tau_max": cl.law.gains.tau_max}}
+    return SimulationResult(t=np.asarray(ts), series=series, meta=meta)

@@ -1,0 +1,111 @@
+"""Rigid spacecraft with three reaction wheels on the body axes: Q = SO(3) × T³ (Section 5.1).
+
+Reduced form: I = J + J_φ, A = I⁻¹J_φ, 𝕄 = J_φ − J_φ I⁻¹ J_φ (all constant),
+p = IΩ + J_φ φ̇ (body momentum),  Ω = −Aφ̇ + I⁻¹p,  ṗ = p × Ω,  𝕄φ̈ = τ − Aᵀṗ  (h = −2Aᵀṗ).
+τ is the motor torque on each wheel (N m); the body feels −τ. J is the hub inertia without the wheels' spin inertia.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..bundle import ReducedSystem
+from ..lie import SO3
+from ..validation import positive_vector, spd_matrix
+
+# The physical setting of this project (NOTES.md; Basilisk's scenarioAttitudeFeedbackRW): HR16-class wheels.
+J_DEFAULT = np.diag([900.0, 800.0, 600.0])  # kg m²
+JS_DEFAULT = np.array([0.0796, 0.0796, 0.0796])  # kg m² (50 N m s at 6000 rpm)
+TAU_MAX_DEFAULT = 0.2  # N m
+PHI_DOT_MAX_DEFAULT = 6000.0 * 2.0 * np.pi / 60.0  # rad/s
+
+
+class Spacecraft(ReducedSystem):
+    group = SO3
+    shape_dim = 3
+    momentum_dim = 3
+    constrained = False
+
+    def __init__(self, J=J_DEFAULT, Js=JS_DEFAULT):
+        """J: (3, 3) hub inertia, kg m², symmetric positive definite. Js: (3,) wheel spin inertias, kg m², > 0."""
+        self.J = spd_matrix("J", J, 3)
+        self.Js = positive_vector("Js", Js, 3)
+        self.Jphi = np.diag(self.Js)
+        self.I_lock = self.J + self.Jphi
+        self.I_inv = np.linalg.inv(self.I_lock)
+        self._A = self.I_inv @ self.Jphi
+        self._A_inv = np.linalg.inv(self._A)  # = J_φ⁻¹ (J + J_φ)
+        self._M = self.Jphi - self.Jphi @ self.I_inv @ self.Jphi
+        self._M = 0.5 * (self._M + self._M.T)
+
+    def params(self) -> dict:
+        return {"J": self.J.tolist(), "Js": self.Js.tolist()}
+
+    # model
+    def A(self, r=None):
+        return self._A
+
+    def A_dagger(self, r=None):
+        return self._A_inv
+
+    def M(self, r=None):
+        return self._M
+
+    def dM(self, r=None):
+        return np.zeros((3, 3, 3))
+
+    def christoffel(self, r=None):
+        return np.zeros((3, 3, 3))
+
+    def A_dagger_rate(self, r, rdot):
+        return np.zeros((3, 3))
+
+    def momentum_velocity(self, r, p):
+        return self.I_inv @ np.asarray(p, dtype=float)
+
+    def momentum_velocity_rate(self, r, rdot, p, pdot):
+        return self.I_inv @ np.asarray(pdot, dtype=float)
+
+    def momentum_rate(self, r, rdot, xi, p):
+        return np.cross(p, xi)  # ṗ = ad*_Ω p = p × Ω
+
+    def h(self, r, rdot, xi, p):
+        return -2.0 * self._A.T @ self.momentum_rate(r, rdot, xi, p)
+
+    # conveniences
+    def momentum(self, Omega, phi_dot):
+        return self.I_lock @ np.asarray(Omega, dtype=float) + self.Jphi @ np.asarray(phi_dot, dtype=float)
+
+    def omega(self, p, phi_dot):
+        return self.body_velocity(None, phi_dot, p)
+
+    def energy(self, Omega, phi_dot) -> float:
+        """½ΩᵀJΩ + ½(Ω + φ̇)ᵀJ_φ(Ω + φ̇)."""
+        Omega, phi_dot = np.asarray(Omega, float), np.asarray(phi_dot, float)
+        return 0.5 * Omega @ self.J @ Omega + 0.5 * (Omega + phi_dot) @ self.Jphi @ (Omega + phi_dot)
+
+    def r_dependent(self):
+        return False
+
+    def outputs(self, g, r, rdot, p) -> dict:
+        """Plant outputs named as the Spacecraft3RW FMU's (R row-major, body → inertial)."""
+        R = np.asarray(g)
+        Omega = self.body_velocity(r, rdot, p)
+        return {"R": R.reshape(9).copy(), "Omega": Omega, "phi": np.asarray(r, float).copy(),
+                "phi_dot": np.asarray(rdot, float).copy(), "p": np.asarray(p, float).copy(), "h_inertial": R @ p,
+                "energy": self.energy(Omega, rdot)}
+
+
+def wheel_actuator(tau_max: float = 0.0, phi_dot_max: float = 0.0):
+    """Reaction-wheel limits (0 = off): |τᵢ| ≤ tau_max; at |φ̇ᵢ| ≥ phi_dot_max torque that would spin the wheel
+    further up is cut to zero."""
+
+    def act(tau, phi_dot):
+        tau = np.asarray(tau, dtype=float).copy()
+        if tau_max > 0:
+            tau = np.clip(tau, -tau_max, tau_max)
+        if phi_dot_max > 0:
+            over = (np.abs(phi_dot) >= phi_dot_max) & (np.sign(tau) == np.sign(phi_dot))
+            tau[over] = 0.0
+        return tau
+
+    return act

@@ -1,0 +1,88 @@
+"""Unicycle mobile robot: Q = SE(2) × T², nonholonomic (Section 5.2).
+
+ξ = (ν, 0, ω) = −𝔸σ̇, 𝔸 = [[−ρ/2, −ρ/2], [0, 0], [−ρ/(2d), ρ/(2d)]], 𝕄̄ = J_σ I₂ + 𝔸ᵀ diag(μ, μ, J_R) 𝔸,
+σ̈ = 𝕄̄⁻¹τ (eqs. DynRM, KinRM; h̄ = 0, A = 0, no momentum: the constrained vertical space is {0}).
+Wheel 1 is on the right (ω > 0 when σ̇₁ > σ̇₂), at lateral offset d from the centre; ρ is the wheel radius.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..bundle import ReducedSystem
+from ..lie import SE2
+from ..validation import positive
+
+TABLE1 = {"mu": 3.0, "J_R": 0.025, "J_sigma": 6e-5, "rho": 0.05, "d": 0.165}
+
+
+class Unicycle(ReducedSystem):
+    group = SE2
+    shape_dim = 2
+    momentum_dim = 0
+    constrained = True
+
+    def __init__(self, mu=3.0, J_R=0.025, J_sigma=6e-5, rho=0.05, d=0.165):
+        """mu: mass, kg; J_R: body yaw inertia, kg m²; J_sigma: wheel inertia, kg m²; rho: wheel radius, m;
+        d: half the wheel track, m. All > 0."""
+        self.mu = positive("mu", mu)
+        self.J_R = positive("J_R", J_R)
+        self.J_sigma = positive("J_sigma", J_sigma)
+        self.rho = positive("rho", rho)
+        self.d = positive("d", d)
+        r, d = self.rho, self.d
+        self._A = np.array([[-r / 2, -r / 2], [0.0, 0.0], [-r / (2 * d), r / (2 * d)]])
+        self._A_dag = np.array([[-1 / r, 0.0, -d / r], [-1 / r, 0.0, d / r]])
+        self.I_bar = np.diag([self.mu, self.mu, self.J_R])
+        self._M = self.J_sigma * np.eye(2) + self._A.T @ self.I_bar @ self._A
+
+    def params(self) -> dict:
+        return {"mu": self.mu, "J_R": self.J_R, "J_sigma": self.J_sigma, "rho": self.rho, "d": self.d}
+
+    def A(self, r=None):
+        return self._A
+
+    def A_dagger(self, r=None):
+        return self._A_dag
+
+    def M(self, r=None):
+        return self._M
+
+    def dM(self, r=None):
+        return np.zeros((2, 2, 2))
+
+    def christoffel(self, r=None):
+        return np.zeros((2, 2, 2))
+
+    def A_dagger_rate(self, r, rdot):
+        return np.zeros((2, 3))
+
+    def momentum_velocity(self, r, p):
+        return np.zeros(3)
+
+    def momentum_velocity_rate(self, r, rdot, p, pdot):
+        return np.zeros(3)
+
+    def constraint_residuals(self, xdot, ydot, thetadot, theta, sigma_dot) -> np.ndarray:
+        """The three no-slip constraints of Section 5.2 (zero along every admissible motion)."""
+        c, s = np.cos(theta), np.sin(theta)
+        s1, s2 = sigma_dot
+        return np.array([
+            xdot * c + ydot * s - 0.5 * self.rho * (s1 + s2),
+            -xdot * s + ydot * c,
+            thetadot - self.rho / (2 * self.d) * (s1 - s2),
+        ])
+
+    def energy(self, sigma_dot) -> float:
+        sd = np.asarray(sigma_dot, float)
+        return 0.5 * sd @ self._M @ sd
+
+    def r_dependent(self):
+        return False
+
+    def outputs(self, g, r, rdot, p) -> dict:
+        """Plant outputs named as the Unicycle FMU's."""
+        g = np.asarray(g)
+        xi = self.body_velocity(r, rdot, p)
+        return {"x": g[0, 2], "y": g[1, 2], "theta": float(np.arctan2(g[1, 0], g[0, 0])),
+                "sigma": np.asarray(r, float).copy(), "sigma_dot": np.asarray(rdot, float).copy(),
+                "nu": xi[0], "omega": xi[2]}
