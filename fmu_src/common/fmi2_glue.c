@@ -251,6 +251,9 @@ FMI_API fmi2Status fmi2Reset(fmi2Component c) {
 }
 
 /* ------------------------------------------------------------ get / set */
+static const unsigned g_n_integer = N_INTEGER;  /* a variable, so N_INTEGER == 0 does not trip -Wtype-limits */
+static int integer_vr_valid(unsigned v) { return v < g_n_integer; }
+
 #define GET_STATES (ST_INIT | ST_STEP_COMPLETE | ST_STEP_FAILED | ST_EVENT | ST_CONTINUOUS | ST_TERMINATED | ST_ERROR)
 #define SET_INPUT_STATES (ST_INSTANTIATED | ST_INIT | ST_STEP_COMPLETE | ST_EVENT | ST_CONTINUOUS)
 #define SET_PARAM_STATES (ST_INSTANTIATED | ST_INIT)
@@ -278,7 +281,7 @@ FMI_API fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[]
     BEGIN("fmi2GetInteger", GET_STATES)
     if (nvr > 0 && (!vr || !value)) { LOG_ERROR(M, "fmi2GetInteger: NULL argument"); return fail(M); }
     for (k = 0; k < nvr; k++) {
-        if (vr[k] >= (fmi2ValueReference)N_INTEGER) {
+        if (!integer_vr_valid(vr[k])) {
             LOG_ERROR(M, "fmi2GetInteger: unknown value reference %u", (unsigned)vr[k]);
             return fail(M);
         }
@@ -342,7 +345,7 @@ FMI_API fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[]
     if (nvr > 0 && (!vr || !value)) { LOG_ERROR(M, "fmi2SetInteger: NULL argument"); return fail(M); }
     for (k = 0; k < nvr; k++) {
         unsigned v = vr[k];
-        if (v >= (unsigned)N_INTEGER) { LOG_ERROR(M, "fmi2SetInteger: unknown value reference %u", v); return fail(M); }
+        if (!integer_vr_valid(v)) { LOG_ERROR(M, "fmi2SetInteger: unknown value reference %u", v); return fail(M); }
         if (INTEGER_KIND[v] == VK_PARAMETER) {
             if (!(M->state & SET_PARAM_STATES)) {
                 LOG_ERROR(M, "fmi2SetInteger: parameter %s (fixed) cannot be changed after initialization", INTEGER_NAME[v]);

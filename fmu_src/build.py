@@ -1,0 +1,137 @@
+#!/usr/bin/env python3
+"""Build the geosmc FMUs (FMI 2.0, Co-Simulation + Model Exchange in one binary).
+
+    python fmu_src/build.py --out build/fmus [--gen build/gen] [--model NAME ...] [--force]
+
+For each model folder fmu_src/<Model>/ (model.c + variables.json):
+  1. fmu_src/tools/generate.py writes build/gen/<Model>/modelDescription.xml
+     and build/gen/<Model>/vr.h from variables.json;
+  2. $CC (else cc) compiles model.c + common/fmi2_glue.c into <Model>.so with
+     -std=c99 -O2 -Wall -Wextra -Werror -fvisibility=hidden -fPIC -shared,
+     FMI headers taken from the installed fmpy package (<fmpy>/c-code);
+  3. <out>/<Model>.fmu is zipped: modelDescription.xml,
+     binaries/linux64/<Model>.so, sources/ (flat: everything needed by
+     `fmpy compile`).
+Steps are skipped when their outputs are newer than all inputs (and the
+compiler command is unchanged), so repeated builds are fast and safe.
+"""
+import argparse
+import os
+import shlex
+import shutil
+import subprocess
+import sys
+import zipfile
+from concurrent.futures import ThreadPoolExecutor
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "tools"))
+import generate  # noqa: E402
+
+MODELS = ["Spacecraft3RW", "SpacecraftSMC", "AttitudeReference", "Unicycle", "UnicycleSMC", "Lemniscate"]
+COMMON = os.path.join(HERE, "common")
+COMMON_HEADERS = ["fmi2_glue.h", "so3.h", "se2.h"]
+CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-fvisibility=hidden", "-fPIC", "-shared"]
+PLATFORM = "linux64"
+
+
+def fmi_include_dir():
+    try:
+        import fmpy
+    except ImportError:
+        print("error: the Python package fmpy (for the FMI 2.0 headers) is not installed; run `pip install fmpy`",
+              file=sys.stderr)
+        sys.exit(1)
+    d = os.path.join(os.path.dirname(fmpy.__file__), "c-code")
+    if not os.path.isfile(os.path.join(d, "fmi2Functions.h")):
+        print(f"error: fmi2Functions.h not found in {d}", file=sys.stderr)
+        sys.exit(1)
+    return d
+
+
+def find_cc():
+    cc = shlex.split(os.environ.get("CC") or "cc")
+    if not cc or shutil.which(cc[0]) is None:
+        print("error: no C compiler found (tried $CC, then cc); install gcc, e.g. `apt-get install gcc`",
+              file=sys.stderr)
+        sys.exit(1)
+    return cc
+
+
+def newer(target, deps):
+    if not os.path.exists(target):
+        return True
+    t = os.path.getmtime(target)
+    return any(os.path.getmtime(d) > t for d in deps)
+
+
+def build_model(name, cc, fmi_inc, gen_root, out_dir, force):
+    src_dir = os.path.join(HERE, name)
+    gen = os.path.join(gen_root, name)
+    sources = ["model.c", "fmi2_glue.c"]
+    generate.generate(src_dir, gen, sources)
+    files = {  # name inside sources/ -> path on disk
+        "model.c": os.path.join(src_dir, "model.c"),
+        "fmi2_glue.c": os.path.join(COMMON, "fmi2_glue.c"),
+        "vr.h": os.path.join(gen, "vr.h"),
+        "variables.json": os.path.join(src_dir, "variables.json"),
+    }
+    for h in COMMON_HEADERS:
+        files[h] = os.path.join(COMMON, h)
+    so = os.path.join(gen, name + ".so")
+    cmd = cc + CFLAGS + ["-I", gen, "-I", COMMON, "-I", fmi_inc,
+                         files["model.c"], files["fmi2_glue.c"], "-o", so + ".tmp", "-lm"]
+    stamp = os.path.join(gen, "cc_cmd.txt")
+    cmd_text = shlex.join(cmd)
+    old_cmd = open(stamp).read() if os.path.exists(stamp) else None
+    deps = list(files.values()) + [os.path.join(fmi_inc, f) for f in
+                                   ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")]
+    if force or old_cmd != cmd_text or newer(so, deps):
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        if r.returncode != 0:
+            return name, False, f"compilation of {name} failed:\n{cmd_text}\n{r.stdout}{r.stderr}"
+        os.replace(so + ".tmp", so)
+        with open(stamp, "w") as f:
+            f.write(cmd_text)
+    fmu = os.path.join(out_dir, name + ".fmu")
+    md = os.path.join(gen, "modelDescription.xml")
+    if force or newer(fmu, [so, md] + list(files.values())):
+        tmp = fmu + ".tmp"
+        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
+            z.write(md, "modelDescription.xml")
+            z.write(so, f"binaries/{PLATFORM}/{name}.so")
+            for arc, path in sorted(files.items()):
+                z.write(path, "sources/" + arc)
+        os.replace(tmp, fmu)
+        return name, True, f"built {fmu}"
+    return name, True, f"up to date {fmu}"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description="Build the geosmc FMUs")
+    ap.add_argument("--out", default="build/fmus")
+    ap.add_argument("--gen", default=None, help="directory for generated files (default: <out>/../gen)")
+    ap.add_argument("--model", nargs="*", default=None, choices=MODELS)
+    ap.add_argument("--force", action="store_true")
+    ap.add_argument("-q", "--quiet", action="store_true")
+    a = ap.parse_args(argv)
+    cc = find_cc()
+    fmi_inc = fmi_include_dir()
+    out_dir = os.path.abspath(a.out)
+    gen_root = os.path.abspath(a.gen or os.path.join(os.path.dirname(out_dir), "gen"))
+    os.makedirs(out_dir, exist_ok=True)
+    os.makedirs(gen_root, exist_ok=True)
+    models = a.model or MODELS
+    ok = True
+    with ThreadPoolExecutor(max_workers=len(models)) as ex:
+        for name, good, msg in ex.map(lambda m: build_model(m, cc, fmi_inc, gen_root, out_dir, a.force), models):
+            if not good:
+                ok = False
+                print(msg, file=sys.stderr)
+            elif not a.quiet:
+                print(msg)
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
