@@ -407,6 +407,7 @@ FMI_API fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2Value
 }
 
 /* -------------------------------------------------------- Co-Simulation */
+#if N_STATES > 0
 static int all_states_finite(const ModelInstance *M) {
     int k;
     for (k = 0; k < N_STATES; k++) if (!isfinite(M->r[STATE_VR[k]])) return 0;
@@ -421,6 +422,7 @@ static int eval_derivatives(ModelInstance *M, double t, const double *x, double 
     for (k = 0; k < N_STATES; k++) dx[k] = M->r[DER_VR[k]];
     return 0;
 }
+#endif
 
 FMI_API fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
     BEGIN("fmi2DoStep", ST_STEP_COMPLETE)
