@@ -107,8 +107,9 @@ def check_properties(kin, n: int = 2000, seed: int = 0, tol: float = 1e-9, in_U=
 
     # dV is the differential of V (central differences along body directions)
     errs = []
-    for g in regular[:200]:
-        hstep = 1e-6
+    smooth = [g for g in regular if not kin.in_singular_set(g, 1e-3)]  # FD must not straddle a jump of V
+    for g in smooth[:200]:
+        hstep = 1e-6 * min(1.0, float(np.linalg.norm(G.log(g))))  # small against the distance to e
         fd = np.array([(kin.V(G.multiply(g, G.exp(hstep * ei))) - kin.V(G.multiply(g, G.exp(-hstep * ei)))) / (2 * hstep)
                        for ei in np.eye(G.dim)])
         errs.append(float(np.linalg.norm(fd - kin.dV(g)) / max(1e-12, np.linalg.norm(fd))))

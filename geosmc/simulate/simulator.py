@@ -3,7 +3,8 @@
 Continuous: the law is evaluated inside the ODE right-hand side; default method LSODA (switches to a stiff BDF when
 the unicycle's gradient term stiffens near convergence), rtol = 1e-9, atol = 1e-12.
 Sampled-data: the law is evaluated at t_k = k h and τ held over [t_k, t_k + h) — exactly what an FMU co-simulation
-with a direct-feedthrough controller does; the plant is integrated over each step with DOP853 (rtol 1e-10, atol 1e-12).
+with a direct-feedthrough controller does; the plant is integrated over each step with DOP853 (rtol 1e-10, atol 1e-12), or, with plant_integrator="rk4", by classical RK4 with a fixed substep
+(the scheme the plant FMUs use internally in co-simulation).
 """
 from __future__ import annotations
 
@@ -81,11 +82,15 @@ class ClosedLoop:
 
 def simulate(law, reference, x0: InitialState, t_end: float, *, n_out: int = 2001, sample_time: float | None = None,
              method: str = "LSODA", rtol: float = 1e-9, atol: float = 1e-12, actuator=None,
-             t_eval=None) -> SimulationResult:
+             t_eval=None, plant_integrator: str = "DOP853", substep: float = 1e-3,
+             delay_steps: int = 0) -> SimulationResult:
     """Simulate the closed loop from x0 over [0, t_end] s.
 
     sample_time: None for the continuous law; h > 0 (s) for sampled-data (ZOH) control. Output is sampled at n_out
     equally spaced points (continuous) or at every communication point (sampled-data, thinned to ≤ n_out rows).
+    plant_integrator (sampled-data only): "DOP853" (rtol 1e-10, atol 1e-12 per step) or "rk4" (fixed substep ≤
+    ``substep`` s). delay_steps: apply the law's output computed delay_steps communication steps earlier (0 = none;
+    used to show that a co-simulation has no hidden delay).
     """
     t_end = positive("t_end", t_end)
     cl = ClosedLoop(law, reference, actuator)
@@ -107,25 +112,49 @@ def simulate(law, reference, x0: InitialState, t_end: float, *, n_out: int = 200
         stride = max(1, n_steps // max(n_out - 1, 1))
         ts, Y, taus = [0.0], [y0], []
         y = y0
+        n_sub = max(1, int(np.ceil(h / substep - 1e-9)))
+        queue = []
         for k in range(n_steps):
             tk = k * h
             tau, _ = cl.control(tk, y)
-            sol = solve_ivp(cl.plant_rhs, (tk, tk + h), y, method="DOP853", rtol=1e-10, atol=1e-12, args=(tau,))
-            if not sol.success:
-                raise RuntimeError(f"solve_ivp failed at t = {tk}: {sol.message}")
-            y = sol.y[:, -1]
+            queue.append(tau)
+            tau = queue.pop(0) if len(queue) > delay_steps else np.zeros_like(tau)
+            if plant_integrator == "rk4":
+                y = _rk4(cl.plant_rhs, tk, y, h, n_sub, tau)
+            else:
+                sol = solve_ivp(cl.plant_rhs, (tk, tk + h), y, method=plant_integrator, rtol=1e-10, atol=1e-12,
+                                args=(tau,))
+                if not sol.success:
+                    raise RuntimeError(f"solve_ivp failed at t = {tk}: {sol.message}")
+                y = sol.y[:, -1]
             if (k + 1) % stride == 0 or k + 1 == n_steps:
                 ts.append((k + 1) * h)
                 Y.append(y)
             if k % stride == 0:
                 taus.append(tau)
         ts, Y = np.array(ts), np.array(Y)
-        solver = {"mode": "sampled", "sample_time": h, "plant_method": "DOP853", "rtol": 1e-10, "atol": 1e-12}
+        solver = {"mode": "sampled", "sample_time": h, "plant_method": plant_integrator, "delay_steps": delay_steps}
+        if plant_integrator == "rk4":
+            solver["substep"] = h / n_sub
+        else:
+            solver.update(rtol=1e-10, atol=1e-12)
     wall = time.perf_counter() - wall0
     res = record(cl, ts, Y)
     res.meta.update({"backend": "python", "solver": solver, "wall_time_s": wall, "t_end": t_end,
                      "real_time_factor": t_end / wall if wall > 0 else float("inf")})
     return res
+
+
+def _rk4(f, t, y, h, n, tau):
+    dt = h / n
+    for i in range(n):
+        ti = t + i * dt
+        k1 = f(ti, y, tau)
+        k2 = f(ti + 0.5 * dt, y + 0.5 * dt * k1, tau)
+        k3 = f(ti + 0.5 * dt, y + 0.5 * dt * k2, tau)
+        k4 = f(ti + dt, y + dt * k3, tau)
+        y = y + (dt / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+    return y
 
 
 def record(cl: ClosedLoop, ts, Y) -> SimulationResult:
