@@ -1,0 +1,181 @@
+"""Shared fixtures for the FMU tests: build the FMUs once per session and
+drive them through fmpy's low-level classes with a capturing logger."""
+import os
+import shutil
+import subprocess
+import sys
+from ctypes import byref
+
+import numpy as np
+import pytest
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+FMU_DIR = os.path.join(ROOT, "build", "fmus")
+MODELS = ["Spacecraft3RW", "SpacecraftSMC", "AttitudeReference", "Unicycle", "UnicycleSMC", "Lemniscate"]
+
+
+@pytest.fixture(scope="session")
+def fmu_dir():
+    missing = [m for m in MODELS if not os.path.exists(os.path.join(FMU_DIR, m + ".fmu"))]
+    if missing or os.environ.get("GEOSMC_REBUILD_FMUS"):
+        if shutil.which(os.environ.get("CC", "cc").split()[0]) is None:
+            pytest.skip("no C compiler to build the FMUs (install gcc)")
+        subprocess.run([sys.executable, os.path.join(ROOT, "fmu_src", "build.py"), "--out", FMU_DIR, "-q"],
+                       check=True)
+    return FMU_DIR
+
+
+@pytest.fixture(scope="session")
+def unzipped(fmu_dir, tmp_path_factory):
+    """model name -> (unzip dir, ModelDescription); extracted once per session."""
+    from fmpy import extract, read_model_description
+    out = {}
+    base = tmp_path_factory.mktemp("unz")
+    for m in MODELS:
+        d = extract(os.path.join(fmu_dir, m + ".fmu"), unzipdir=str(base / m))
+        out[m] = (d, read_model_description(d))
+    return out
+
+
+class Inst:
+    """One FMU instance (CS or ME) with name-based access and captured log.
+
+    Every wrapper returns the fmi2Status instead of raising."""
+
+    def __init__(self, unzipped, model, kind="CS", name="inst"):
+        from fmpy.fmi2 import (FMU2Slave, FMU2Model, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
+                               fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, calloc, free)
+        from fmpy.logging import addLoggerProxy
+        d, md = unzipped[model]
+        self.md = md
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.types = {v.name: v.type for v in md.modelVariables}
+        self.log = []
+
+        def logger(env, inst, status, category, message):
+            self.log.append((status, category.decode(), message.decode()))
+
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(logger)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(cb))
+        self._cb = cb
+        self._logger = logger
+        cls = FMU2Slave if kind == "CS" else FMU2Model
+        self.fmu = cls(guid=md.guid, unzipDirectory=d, modelIdentifier=model, instanceName=name)
+        self.fmu.instantiate(callbacks=cb)
+        self.c = self.fmu.component
+        self.kind = kind
+
+    # --- status-returning calls
+    def call(self, fname, *args):
+        from fmpy.fmi1 import FMICallException
+        try:
+            r = getattr(self.fmu, fname)(*args)
+            return 0 if r is None else r
+        except FMICallException as e:
+            return e.status
+
+    def messages(self):
+        return " | ".join(m for _, _, m in self.log)
+
+    def names(self, base):
+        return [n for n in self.vr if n == base or n.startswith(base + "[")]
+
+    def set(self, **kw):
+        from fmpy.fmi1 import FMICallException
+        st = 0
+        for k, v in kw.items():
+            names = self.names(k) if k in self.vr or any(n.startswith(k + "[") for n in self.vr) else [k]
+            vals = np.atleast_1d(np.asarray(v, dtype=float)).ravel()
+            if len(names) != len(vals):
+                names = [k]
+            for n, x in zip(names, vals):
+                try:
+                    if self.types[n] == "Integer":
+                        self.fmu.setInteger([self.vr[n]], [int(x)])
+                    else:
+                        self.fmu.setReal([self.vr[n]], [float(x)])
+                except FMICallException as e:
+                    st = max(st, e.status)
+        return st
+
+    def get(self, base):
+        names = self.names(base)
+        vals = self.fmu.getReal([self.vr[n] for n in names])
+        return np.array(vals) if len(names) > 1 else vals[0]
+
+    def try_get(self, base):
+        from fmpy.fmi1 import FMICallException
+        try:
+            return 0, self.get(base)
+        except FMICallException as e:
+            return e.status, None
+
+    def init(self, t0=0.0, **params):
+        self.fmu.setupExperiment(startTime=t0)
+        st = self.set(**params)
+        assert st == 0, self.messages()
+        self.fmu.enterInitializationMode()
+        st = self.call("exitInitializationMode")
+        if st == 0 and self.kind == "ME":
+            self.fmu.newDiscreteStates()
+            self.fmu.enterContinuousTimeMode()
+        return st
+
+    def step(self, t, h):
+        return self.call("doStep", t, h)
+
+    def free(self):
+        self.fmu.freeInstance()
+
+
+@pytest.fixture
+def make(unzipped):
+    insts = []
+
+    def _make(model, kind="CS", name="inst"):
+        i = Inst(unzipped, model, kind, name)
+        insts.append(i)
+        return i
+
+    yield _make
+    for i in insts:
+        try:
+            i.fmu.fmi2FreeInstance(i.c)
+        except Exception:
+            pass
+
+
+def rotx(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def roty(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+
+def rotz(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def hat(w):
+    return np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
+
+
+def vee(W):
+    return np.array([W[2, 1], W[0, 2], W[1, 0]])
+
+
+def expm_so3(x):
+    """Rodrigues' formula (reference implementation for the tests)."""
+    x = np.asarray(x, float)
+    t = np.linalg.norm(x)
+    if t == 0:
+        return np.eye(3)
+    K = hat(x / t)
+    return np.eye(3) + np.sin(t) * K + (1 - np.cos(t)) * K @ K

@@ -1,0 +1,84 @@
+"""modelDescription / packaging checks: validate_fmu, CS+ME, sources, vr.h vs XML,
+`fmpy compile` of a copy without binaries, missing-compiler message."""
+import os
+import re
+import subprocess
+import sys
+import zipfile
+
+import numpy as np
+import pytest
+
+from conftest import MODELS, ROOT
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_validate_fmu_reports_nothing(fmu_dir, model):
+    from fmpy.validation import validate_fmu
+    assert validate_fmu(os.path.join(fmu_dir, model + ".fmu")) == []
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_cs_and_me_and_sources(fmu_dir, unzipped, model):
+    _, md = unzipped[model]
+    assert md.coSimulation is not None and md.modelExchange is not None
+    assert md.coSimulation.modelIdentifier == model == md.modelExchange.modelIdentifier
+    with zipfile.ZipFile(os.path.join(fmu_dir, model + ".fmu")) as z:
+        names = set(z.namelist())
+    assert f"binaries/linux64/{model}.so" in names
+    srcs = md.buildConfigurations[0].sourceFileSets[0].sourceFiles
+    assert set(srcs) == {"model.c", "fmi2_glue.c"}
+    for f in srcs + ["vr.h", "fmi2_glue.h", "so3.h", "se2.h"]:
+        assert "sources/" + f in names
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_header_and_xml_agree(unzipped, model):
+    d, md = unzipped[model]
+    hdr = open(os.path.join(d, "sources", "vr.h")).read()
+    real = re.search(r"REAL_NAME\[N_REAL\] = \{(.*?)\};", hdr, re.S).group(1)
+    names = re.findall(r'"([^"]*)"', real)
+    xml_real = {v.valueReference: v.name for v in md.modelVariables if v.type == "Real"}
+    assert dict(enumerate(names)) == xml_real
+    starts = re.search(r"REAL_START\[N_REAL\] = \{(.*?)\};", hdr, re.S).group(1)
+    vals = [float(s) for s in re.findall(r"^\s*([-+0-9.eE]+) /\*", starts, re.M)]
+    for v in md.modelVariables:
+        if v.type == "Real" and v.start is not None:
+            assert vals[v.valueReference] == float(v.start), v.name
+    nx = int(re.search(r"#define N_STATES (\d+)", hdr).group(1))
+    assert nx == md.numberOfContinuousStates
+
+
+def test_fmpy_compile_without_binaries(fmu_dir, tmp_path):
+    """Strip binaries/ from Lemniscate.fmu, rebuild it with `fmpy compile`
+    (CMake, sources/ only) and check that it simulates identically."""
+    import shutil
+    if shutil.which("cmake") is None:
+        pytest.skip("cmake not available")
+    src = os.path.join(fmu_dir, "Lemniscate.fmu")
+    dst = tmp_path / "Lemniscate.fmu"
+    with zipfile.ZipFile(src) as zi, zipfile.ZipFile(dst, "w") as zo:
+        for item in zi.infolist():
+            if not item.filename.startswith("binaries/"):
+                zo.writestr(item, zi.read(item.filename))
+    with zipfile.ZipFile(dst) as z:
+        assert not any(n.startswith("binaries/") for n in z.namelist())
+    r = subprocess.run([sys.executable, "-m", "fmpy", "compile", str(dst)], capture_output=True, text=True,
+                       cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    with zipfile.ZipFile(dst) as z:
+        assert "binaries/linux64/Lemniscate.so" in z.namelist()
+    from fmpy import simulate_fmu
+    a = simulate_fmu(src, stop_time=5.0, output_interval=0.5, output=["x_d", "omega_d_dot"])
+    b = simulate_fmu(str(dst), stop_time=5.0, output_interval=0.5, output=["x_d", "omega_d_dot"])
+    np.testing.assert_allclose(b["x_d"], a["x_d"], rtol=1e-14)
+    np.testing.assert_allclose(b["omega_d_dot"], a["omega_d_dot"], rtol=1e-12, atol=1e-15)
+
+
+def test_missing_compiler_message(tmp_path):
+    env = dict(os.environ, CC="/nonexistent/cc-xyz")
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "fmu_src", "build.py"), "--out", str(tmp_path / "f")],
+                       capture_output=True, text=True, env=env)
+    assert r.returncode == 1
+    lines = [l for l in (r.stdout + r.stderr).splitlines() if l.strip()]
+    assert len(lines) == 1 and "gcc" in lines[0]
