@@ -87,26 +87,24 @@ static ModelInstance *as_instance(fmi2Component c) {
 #define ME_STATES (ST_INSTANTIATED | ST_INIT | ST_EVENT | ST_CONTINUOUS | ST_TERMINATED | ST_ERROR)
 #define ALL_STATES 0x1ff
 
-/* Obtain the instance and check the call sequence. */
-#define BEGIN(fname, allowed)                                                   \
+/* Obtain the instance and check the FMU kind and the call sequence. */
+#define ANY_KIND -1
+#define BEGIN_KIND(fname, allowed, kind)                                        \
     ModelInstance *M = as_instance(c);                                          \
     if (!M) return fmi2Error;                                                   \
+    if ((kind) != ANY_KIND && (int)M->type != (kind)) {                         \
+        LOG_ERROR(M, "%s: only available for %s", fname,                        \
+                  (kind) == (int)fmi2ModelExchange ? "Model Exchange" : "Co-Simulation"); \
+        return fmi2Error;                                                       \
+    }                                                                           \
     if (!(M->state & (allowed))) {                                              \
         LOG_ERROR(M, "%s: illegal call sequence (not allowed in state 0x%x)",    \
                   fname, (unsigned)M->state);                                   \
         return fmi2Error;                                                       \
     }
-
-#define REQUIRE_ME(fname)                                                       \
-    if (M->type != fmi2ModelExchange) {                                         \
-        LOG_ERROR(M, "%s: only available for Model Exchange", fname);          \
-        return fmi2Error;                                                       \
-    }
-#define REQUIRE_CS(fname)                                                       \
-    if (M->type != fmi2CoSimulation) {                                          \
-        LOG_ERROR(M, "%s: only available for Co-Simulation", fname);           \
-        return fmi2Error;                                                       \
-    }
+#define BEGIN(fname, allowed) BEGIN_KIND(fname, allowed, ANY_KIND)
+#define BEGIN_ME(fname, allowed) BEGIN_KIND(fname, allowed, (int)fmi2ModelExchange)
+#define BEGIN_CS(fname, allowed) BEGIN_KIND(fname, allowed, (int)fmi2CoSimulation)
 
 static fmi2Status fail(ModelInstance *M) { M->state = ST_ERROR; return fmi2Error; }
 
@@ -425,8 +423,7 @@ static int eval_derivatives(ModelInstance *M, double t, const double *x, double 
 #endif
 
 FMI_API fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
-    BEGIN("fmi2DoStep", ST_STEP_COMPLETE)
-    REQUIRE_CS("fmi2DoStep")
+    BEGIN_CS("fmi2DoStep", ST_STEP_COMPLETE)
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!isfinite(t) || !isfinite(h) || h <= 0.0) {
         LOG_ERROR(M, "fmi2DoStep: communicationStepSize must be finite and > 0 (got %g)", h);
@@ -482,49 +479,47 @@ step_fail:
 }
 
 FMI_API fmi2Status fmi2CancelStep(fmi2Component c) {
-    BEGIN("fmi2CancelStep", ST_STEP_COMPLETE)
+    BEGIN_CS("fmi2CancelStep", ST_STEP_COMPLETE)
     LOG_ERROR(M, "fmi2CancelStep: fmi2DoStep never returns fmi2Pending");
     return fmi2Error;
 }
 
 FMI_API fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
-    BEGIN("fmi2GetStatus", ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED | ST_ERROR)
+    BEGIN_CS("fmi2GetStatus", ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED | ST_ERROR)
     (void)s;
     if (value) *value = fmi2OK;
     return fmi2Discard;
 }
 FMI_API fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
-    BEGIN("fmi2GetRealStatus", ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED | ST_ERROR)
+    BEGIN_CS("fmi2GetRealStatus", ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED | ST_ERROR)
     if (s == fmi2LastSuccessfulTime && value) { *value = M->time; return fmi2OK; }
     return fmi2Discard;
 }
 FMI_API fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
-    BEGIN("fmi2GetIntegerStatus", ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED | ST_ERROR)
+    BEGIN_CS("fmi2GetIntegerStatus", ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED | ST_ERROR)
     (void)s; (void)value;
     return fmi2Discard;
 }
 FMI_API fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
-    BEGIN("fmi2GetBooleanStatus", ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED | ST_ERROR)
+    BEGIN_CS("fmi2GetBooleanStatus", ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED | ST_ERROR)
     if (s == fmi2Terminated && value) { *value = fmi2False; return fmi2OK; }
     return fmi2Discard;
 }
 FMI_API fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
-    BEGIN("fmi2GetStringStatus", ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED | ST_ERROR)
+    BEGIN_CS("fmi2GetStringStatus", ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED | ST_ERROR)
     (void)s; (void)value;
     return fmi2Discard;
 }
 
 /* -------------------------------------------------------- Model Exchange */
 FMI_API fmi2Status fmi2EnterEventMode(fmi2Component c) {
-    BEGIN("fmi2EnterEventMode", ST_EVENT | ST_CONTINUOUS)
-    REQUIRE_ME("fmi2EnterEventMode")
+    BEGIN_ME("fmi2EnterEventMode", ST_EVENT | ST_CONTINUOUS)
     M->state = ST_EVENT;
     return fmi2OK;
 }
 
 FMI_API fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
-    BEGIN("fmi2NewDiscreteStates", ST_EVENT)
-    REQUIRE_ME("fmi2NewDiscreteStates")
+    BEGIN_ME("fmi2NewDiscreteStates", ST_EVENT)
     if (!info) { LOG_ERROR(M, "fmi2NewDiscreteStates: NULL eventInfo"); return fail(M); }
     info->newDiscreteStatesNeeded = fmi2False;   /* the models have no events */
     info->terminateSimulation = fmi2False;
@@ -536,16 +531,14 @@ FMI_API fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
 }
 
 FMI_API fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
-    BEGIN("fmi2EnterContinuousTimeMode", ST_EVENT)
-    REQUIRE_ME("fmi2EnterContinuousTimeMode")
+    BEGIN_ME("fmi2EnterContinuousTimeMode", ST_EVENT)
     M->state = ST_CONTINUOUS;
     return fmi2OK;
 }
 
 FMI_API fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
                                                fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation) {
-    BEGIN("fmi2CompletedIntegratorStep", ST_CONTINUOUS)
-    REQUIRE_ME("fmi2CompletedIntegratorStep")
+    BEGIN_ME("fmi2CompletedIntegratorStep", ST_CONTINUOUS)
     (void)noSetFMUStatePriorToCurrentPoint;
     if (enterEventMode) *enterEventMode = fmi2False;
     if (terminateSimulation) *terminateSimulation = fmi2False;
@@ -553,8 +546,7 @@ FMI_API fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSe
 }
 
 FMI_API fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
-    BEGIN("fmi2SetTime", ST_EVENT | ST_CONTINUOUS)
-    REQUIRE_ME("fmi2SetTime")
+    BEGIN_ME("fmi2SetTime", ST_EVENT | ST_CONTINUOUS)
     if (!isfinite(time)) { LOG_ERROR(M, "fmi2SetTime: time is not finite"); return fail(M); }
     M->time = time;
     M->dirty = 1;
@@ -563,8 +555,7 @@ FMI_API fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
 
 FMI_API fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
     size_t k;
-    BEGIN("fmi2SetContinuousStates", ST_CONTINUOUS)
-    REQUIRE_ME("fmi2SetContinuousStates")
+    BEGIN_ME("fmi2SetContinuousStates", ST_CONTINUOUS)
     if (nx != (size_t)N_STATES || (nx > 0 && !x)) {
         LOG_ERROR(M, "fmi2SetContinuousStates: expected %d states, got %u", N_STATES, (unsigned)nx);
         return fail(M);
@@ -582,8 +573,7 @@ FMI_API fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], 
 
 FMI_API fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[], size_t nx) {
     size_t k;
-    BEGIN("fmi2GetDerivatives", ST_INIT | ST_EVENT | ST_CONTINUOUS | ST_TERMINATED | ST_ERROR)
-    REQUIRE_ME("fmi2GetDerivatives")
+    BEGIN_ME("fmi2GetDerivatives", ST_INIT | ST_EVENT | ST_CONTINUOUS | ST_TERMINATED | ST_ERROR)
     if (nx != (size_t)N_STATES || (nx > 0 && !dx)) {
         LOG_ERROR(M, "fmi2GetDerivatives: expected %d states, got %u", N_STATES, (unsigned)nx);
         return fail(M);
@@ -597,8 +587,7 @@ FMI_API fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[], size_t nx)
 }
 
 FMI_API fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real z[], size_t ni) {
-    BEGIN("fmi2GetEventIndicators", ST_INIT | ST_EVENT | ST_CONTINUOUS | ST_TERMINATED | ST_ERROR)
-    REQUIRE_ME("fmi2GetEventIndicators")
+    BEGIN_ME("fmi2GetEventIndicators", ST_INIT | ST_EVENT | ST_CONTINUOUS | ST_TERMINATED | ST_ERROR)
     (void)z;
     if (ni != 0) { LOG_ERROR(M, "fmi2GetEventIndicators: the model has no event indicators"); return fail(M); }
     return fmi2OK;
@@ -606,8 +595,7 @@ FMI_API fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real z[], size_t 
 
 FMI_API fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
     size_t k;
-    BEGIN("fmi2GetContinuousStates", ST_INIT | ST_EVENT | ST_CONTINUOUS | ST_TERMINATED | ST_ERROR)
-    REQUIRE_ME("fmi2GetContinuousStates")
+    BEGIN_ME("fmi2GetContinuousStates", ST_INIT | ST_EVENT | ST_CONTINUOUS | ST_TERMINATED | ST_ERROR)
     if (nx != (size_t)N_STATES || (nx > 0 && !x)) {
         LOG_ERROR(M, "fmi2GetContinuousStates: expected %d states, got %u", N_STATES, (unsigned)nx);
         return fail(M);
@@ -622,8 +610,7 @@ FMI_API fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t
 
 FMI_API fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
     size_t k;
-    BEGIN("fmi2GetNominalsOfContinuousStates", ME_STATES)
-    REQUIRE_ME("fmi2GetNominalsOfContinuousStates")
+    BEGIN_ME("fmi2GetNominalsOfContinuousStates", ME_STATES)
     if (nx != (size_t)N_STATES || (nx > 0 && !x_nominal)) {
         LOG_ERROR(M, "fmi2GetNominalsOfContinuousStates: expected %d states, got %u", N_STATES, (unsigned)nx);
         return fail(M);

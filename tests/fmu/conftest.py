@@ -77,6 +77,14 @@ class Inst:
         except FMICallException as e:
             return e.status
 
+    def raw(self, fname, *args):
+        """Call an exported fmi2 function directly from the shared library
+        (also ones fmpy does not wrap for this FMU kind)."""
+        from ctypes import c_int, c_void_p
+        f = getattr(self.fmu.dll, fname)
+        f.restype = c_int
+        return f(c_void_p(self.c), *args)
+
     def messages(self):
         return " | ".join(m for _, _, m in self.log)
 
