@@ -1,0 +1,207 @@
+"""The paper's closed loops as FMU co-simulations (and their Python sampled-data twins, for comparison).
+
+unicycle_fmu : Lemniscate → UnicycleSMC ⇄ Unicycle (Section 5.2, Table 1).
+spacecraft_fmu : AttitudeReference → SpacecraftSMC ⇄ Spacecraft3RW (Section 5.1).
+
+Both return a ``SimulationResult`` with the same series names as the Python simulator (``pose_error_fro``,
+``xi_e_norm``, ``varsigma_norm``, ``tau_norm``, ``V_G``, ``W``, ``tau`` and the plant states).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..systems.unicycle import TABLE1
+from ..systems.spacecraft import J_DEFAULT, JS_DEFAULT
+from .master import CoSimulation, group_series
+
+UNICYCLE_GAINS = {"lambda": 1.5, "k_s": 2.2, "k_b": 10.0, "k_1": 0.01, "k_2": 0.1}
+UNICYCLE_X0 = (-1.0, -1.0, -math.pi / 4)
+LEMNISCATE = {"a_x": 0.8, "w_x": 0.1, "a_y": 0.6, "w_y": 0.2}
+SPACECRAFT_GAINS = {"lambda": 0.1, "k_s": 0.5}
+
+
+def _fmu(fmu_dir, name) -> str:
+    return str(Path(fmu_dir) / f"{name}.fmu")
+
+
+def _gains(defaults: dict, gains) -> dict:
+    g = dict(defaults)
+    if gains is None:
+        return g
+    if hasattr(gains, "lambda_"):  # a SlidingModeGains
+        g["lambda"], g["k_s"] = gains.lambda_, gains.k_s
+        if getattr(gains, "tau_max", 0.0):
+            g["tau_max"] = gains.tau_max
+        return g
+    for k, v in dict(gains).items():
+        g["lambda" if k == "lambda_" else k] = v
+    return g
+
+
+def _strip(res, inst) -> dict:
+    pre = inst + "."
+    return group_series({k[len(pre):]: v for k, v in res.series.items() if k.startswith(pre)})
+
+
+# ------------------------------------------------------------------------------------------------ unicycle
+def unicycle_fmu(t_end: float = 200.0, h: float = 1e-3, gains=None, fmu_dir="build/fmus", n_out: int | None = 4001,
+                 *, x0=UNICYCLE_X0, params: dict | None = None, lemniscate: dict | None = None,
+                 h_int: float | None = None, stride: int | None = None):
+    """The paper's unicycle scenario (Table 1; λ = 1.5, k_s = 2.2, k_b = 10, k₁ = 0.01, k₂ = 0.1;
+    (x0, y0, θ0) = (−1, −1, −π/4) m, m, rad; σ̇(0) = 0) at communication step h (s).
+
+    gains: dict with any of lambda, k_s, k_b, k_1, k_2 (or a SlidingModeGains). h_int: the plant's internal RK4
+    step (default min(h, 1e-3) s). n_out: thin the record to ≤ n_out rows (None: every communication point).
+    """
+    g = _gains(UNICYCLE_GAINS, gains)
+    par = dict(TABLE1, **(params or {}))
+    lem = dict(LEMNISCATE, **(lemniscate or {}))
+    h_int = min(h, 1e-3) if h_int is None else h_int
+    fmus = {"Lemniscate": _fmu(fmu_dir, "Lemniscate"), "UnicycleSMC": _fmu(fmu_dir, "UnicycleSMC"),
+            "Unicycle": _fmu(fmu_dir, "Unicycle")}
+    conns = [(f"Lemniscate.{v}", f"UnicycleSMC.{v}")
+             for v in ("x_d", "y_d", "theta_d", "nu_d", "omega_d", "nu_d_dot", "omega_d_dot")]
+    conns += [(f"Unicycle.{v}", f"UnicycleSMC.{v}") for v in ("x", "y", "theta", "sigma_dot")]
+    conns += [("UnicycleSMC.tau", "Unicycle.tau")]
+    P = {f"Lemniscate.{k}": v for k, v in lem.items()}
+    for k, v in par.items():
+        P[f"Unicycle.{k}"] = v
+        P[f"UnicycleSMC.{k}"] = v
+    P.update({"Unicycle.x0": x0[0], "Unicycle.y0": x0[1], "Unicycle.theta0": x0[2], "Unicycle.h_int": h_int})
+    for k in ("lambda", "k_s", "k_b", "k_1", "k_2"):
+        P[f"UnicycleSMC.{k}"] = g[k]
+    raw = CoSimulation(fmus, conns, P).run(t_end, h, n_out=n_out, stride=stride)
+    plant, ctl, ref = _strip(raw, "Unicycle"), _strip(raw, "UnicycleSMC"), _strip(raw, "Lemniscate")
+    tau = ctl["tau"]
+    series = {
+        "pose_error_fro": ctl["pose_error_fro"], "xi_e_norm": ctl["xi_e_norm"],
+        "varsigma_norm": ctl["varsigma_norm"], "tau_norm": np.linalg.norm(tau, axis=1),
+        "V_G": ctl["V_G"], "W": ctl["W"], "tau": tau,
+    }
+    for k in ("x", "y", "theta", "sigma", "sigma_dot", "nu", "omega"):
+        series[k] = plant[k]
+    for k, v in ref.items():
+        series[k] = v
+    raw.series = series
+    raw.meta.update({"system": "Unicycle", "scenario": "unicycle_lemniscate", "params": par, "lemniscate": lem,
+                     "x0": list(x0), "h_int": h_int,
+                     "gains": {"lambda": g["lambda"], "k_s": g["k_s"], "tau_max": 0.0},
+                     "kinematic": {"k_b": g["k_b"], "k_1": g["k_1"], "k_2": g["k_2"]}})
+    return raw
+
+
+def unicycle_python(t_end: float = 20.0, h: float = 1e-3, gains=None, n_out: int = 2001, *, x0=UNICYCLE_X0,
+                    params: dict | None = None, lemniscate: dict | None = None, plant_integrator: str = "rk4",
+                    substep: float | None = None, delay_steps: int = 0):
+    """The same problem on geosmc's Python simulator in sampled-data mode (ZOH at h)."""
+    from ..control import SlidingModeGains, SlidingModeTracking
+    from ..kinematic import SE2LogController
+    from ..lie import SE2
+    from ..references import Lemniscate
+    from ..simulate.simulator import InitialState, simulate
+    from ..systems import Unicycle
+
+    g = _gains(UNICYCLE_GAINS, gains)
+    uni = Unicycle(**dict(TABLE1, **(params or {})))
+    kin = SE2LogController(k_b=g["k_b"], k_1=g["k_1"], k_2=g["k_2"])
+    law = SlidingModeTracking(uni, kin, SlidingModeGains(g["lambda"], g["k_s"]))
+    ref = Lemniscate(**dict(LEMNISCATE, **(lemniscate or {})))
+    ic = InitialState(SE2.from_pose(*x0), np.zeros(2), np.zeros(2), np.zeros(0))
+    return simulate(law, ref, ic, t_end, n_out=n_out, sample_time=h, plant_integrator=plant_integrator,
+                    substep=min(h, 1e-3) if substep is None else substep, delay_steps=delay_steps)
+
+
+# ---------------------------------------------------------------------------------------------- spacecraft
+def _attitude_reference_params(mode, axis, angle, t0, T, amp, freq) -> dict:
+    if mode not in ("slew", "track"):
+        raise ValueError(f"mode: 'slew' or 'track', got {mode!r}")
+    return {"mode": 1 if mode == "slew" else 2, "axis": list(axis), "angle": angle, "t0": t0, "T": T,
+            "amp": list(amp), "freq": list(freq)}
+
+
+def spacecraft_fmu(mode: str = "slew", t_end: float = 200.0, h: float = 1e-2, lambda_: float = 0.1,
+                   k_s: float = 0.5, q0=(1.0, 0.0, 0.0, 0.0), Omega0=(0.0, 0.0, 0.0), tau_max: float = 0.0,
+                   phi_dot_max: float = 0.0, fmu_dir="build/fmus", n_out: int | None = 4001, *, J=J_DEFAULT,
+                   Js=JS_DEFAULT, phi_dot0=(0.0, 0.0, 0.0), axis=(0.0, 0.0, 1.0), angle: float = math.pi / 2,
+                   t0: float = 0.0, T: float = 120.0, amp=(0.2, 0.2, 0.2), freq=(0.05, 0.07, 0.03),
+                   h_int: float | None = None, stride: int | None = None):
+    """Spacecraft with three reaction wheels tracking a rest-to-rest slew (mode='slew': axis, angle rad, t0 s,
+    T s) or the multi-axis profile (mode='track': amp rad, freq rad/s).
+
+    q0: initial attitude quaternion (scalar first, body → inertial), Omega0 (rad/s), phi_dot0 (rad/s).
+    tau_max (N m) clips the controller's torque (and the plant's input); phi_dot_max (rad/s) is the plant's wheel
+    speed limit (0 = off). h_int: plant RK4 step (default min(h, 1e-3) s).
+    """
+    J = np.asarray(J, float)
+    h_int = min(h, 1e-3) if h_int is None else h_int
+    fmus = {"AttitudeReference": _fmu(fmu_dir, "AttitudeReference"), "SpacecraftSMC": _fmu(fmu_dir, "SpacecraftSMC"),
+            "Spacecraft3RW": _fmu(fmu_dir, "Spacecraft3RW")}
+    conns = [(f"AttitudeReference.{v}", f"SpacecraftSMC.{v}") for v in ("R_d", "Omega_d", "Omega_d_dot")]
+    conns += [(f"Spacecraft3RW.{v}", f"SpacecraftSMC.{v}") for v in ("R", "Omega", "phi_dot")]
+    conns += [("SpacecraftSMC.tau", "Spacecraft3RW.tau")]
+    refp = _attitude_reference_params(mode, axis, angle, t0, T, amp, freq)
+    P = {f"AttitudeReference.{k}": v for k, v in refp.items()}
+    P.update({"Spacecraft3RW.J": J.reshape(9), "Spacecraft3RW.Js": list(Js), "Spacecraft3RW.q0": list(q0),
+              "Spacecraft3RW.Omega0": list(Omega0), "Spacecraft3RW.phi_dot0": list(phi_dot0),
+              "Spacecraft3RW.tau_max": tau_max, "Spacecraft3RW.phi_dot_max": phi_dot_max,
+              "Spacecraft3RW.h_int": h_int,
+              "SpacecraftSMC.J": J.reshape(9), "SpacecraftSMC.Js": list(Js), "SpacecraftSMC.lambda": lambda_,
+              "SpacecraftSMC.k_s": k_s, "SpacecraftSMC.tau_max": tau_max})
+    raw = CoSimulation(fmus, conns, P).run(t_end, h, n_out=n_out, stride=stride)
+    plant, ctl, ref = _strip(raw, "Spacecraft3RW"), _strip(raw, "SpacecraftSMC"), _strip(raw, "AttitudeReference")
+    R = plant["R"].reshape(-1, 3, 3)
+    Rd = ref["R_d"].reshape(-1, 3, 3)
+    Re = np.einsum("nji,njk->nik", Rd, R)  # R_dᵀ R
+    pose_err = np.linalg.norm(np.eye(3) - Re, axis=(1, 2))
+    xi_e = plant["Omega"] - np.einsum("nji,nj->ni", Re, ref["Omega_d"])  # Ω − R_eᵀ Ω_d
+    tau = ctl["tau"]
+    series = {
+        "pose_error_fro": pose_err, "xi_e_norm": np.linalg.norm(xi_e, axis=1),
+        "varsigma_norm": ctl["varsigma_norm"], "tau_norm": np.linalg.norm(tau, axis=1),
+        "V_G": ctl["V_G"], "W": ctl["W"], "tau": tau, "attitude_error": ctl["attitude_error"], "xi_e": xi_e,
+    }
+    for k in ("R", "q", "Omega", "phi", "phi_dot", "p", "h_inertial"):
+        series[k] = plant[k]
+    for k in ("R_d", "Omega_d", "Omega_d_dot"):
+        series[k] = ref[k]
+    raw.series = series
+    raw.meta.update({"system": "Spacecraft", "scenario": f"spacecraft_{mode}", "params": {"J": J.tolist(),
+                     "Js": list(Js)}, "reference": refp, "q0": list(q0), "Omega0": list(Omega0),
+                     "phi_dot0": list(phi_dot0), "phi_dot_max": phi_dot_max, "h_int": h_int,
+                     "gains": {"lambda": lambda_, "k_s": k_s, "tau_max": tau_max}})
+    return raw
+
+
+def spacecraft_python(mode: str = "slew", t_end: float = 20.0, h: float = 1e-2, lambda_: float = 0.1,
+                      k_s: float = 0.5, q0=(1.0, 0.0, 0.0, 0.0), Omega0=(0.0, 0.0, 0.0), tau_max: float = 0.0,
+                      phi_dot_max: float = 0.0, n_out: int = 2001, *, J=J_DEFAULT, Js=JS_DEFAULT,
+                      phi_dot0=(0.0, 0.0, 0.0), axis=(0.0, 0.0, 1.0), angle: float = math.pi / 2, t0: float = 0.0,
+                      T: float = 120.0, amp=(0.2, 0.2, 0.2), freq=(0.05, 0.07, 0.03), plant_integrator: str = "rk4",
+                      substep: float | None = None, delay_steps: int = 0):
+    """The same spacecraft problem on the Python simulator, sampled-data (ZOH at h)."""
+    from ..control import SlidingModeGains, SlidingModeTracking
+    from ..kinematic import SO3LogController
+    from ..lie import SO3
+    from ..references import MultiAxisTracking, RestToRestSlew
+    from ..simulate.simulator import InitialState, simulate
+    from ..systems import Spacecraft
+    from ..systems.spacecraft import wheel_actuator
+
+    sc = Spacecraft(J, Js)
+    law = SlidingModeTracking(sc, SO3LogController(), SlidingModeGains(lambda_, k_s, tau_max))
+    if mode == "slew":
+        ref = RestToRestSlew(tuple(axis), angle, t0, T)
+    elif mode == "track":
+        ref = MultiAxisTracking(tuple(amp), tuple(freq))
+    else:
+        raise ValueError(f"mode: 'slew' or 'track', got {mode!r}")
+    q = np.asarray(q0, float)
+    R0 = SO3.from_quaternion(q / np.linalg.norm(q))
+    ic = InitialState(R0, np.zeros(3), np.asarray(phi_dot0, float), sc.momentum(Omega0, phi_dot0))
+    act = wheel_actuator(tau_max, phi_dot_max) if (tau_max > 0 or phi_dot_max > 0) else None
+    return simulate(law, ref, ic, t_end, n_out=n_out, sample_time=h, actuator=act,
+                    plant_integrator=plant_integrator, substep=min(h, 1e-3) if substep is None else substep,
+                    delay_steps=delay_steps)
