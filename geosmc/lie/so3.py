@@ -73,7 +73,7 @@ class SO3:
         R = np.asarray(R, dtype=float)
         t = SO3.angle(R)
         v = 0.5 * SO3.vee(R - R.T)  # sin ϑ · n
-        if math.pi - t > 1e-3:
+        if math.pi - t > 0.5:  # away from π: v / sinc(ϑ); near π (1/sin ϑ amplifies rounding): symmetric part
             return v / series.sinc(t)
         # near π: n n^T = (R + R^T − 2 cos ϑ I) / (2 (1 − cos ϑ))
         c = math.cos(t)
