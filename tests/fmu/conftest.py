@@ -187,3 +187,62 @@ def expm_so3(x):
         return np.eye(3)
     K = hat(x / t)
     return np.eye(3) + np.sin(t) * K + (1 - np.cos(t)) * K @ K
+
+
+def run_cs(inst, h, n, inputs, outputs, t0=0.0):
+    """Co-simulate n steps of size h; inputs(t) -> dict held on [t, t+h).
+    Returns times (n+1) and {name: array (n+1, ...)} sampled at the
+    communication points."""
+    rec = {o: [inst.get(o)] for o in outputs}
+    t = t0
+    ts = [t]
+    for k in range(n):
+        if inputs is not None:
+            assert inst.set(**inputs(t)) == 0
+        assert inst.step(t, h) == 0, inst.messages()
+        t = t0 + (k + 1) * h
+        ts.append(t)
+        for o in outputs:
+            rec[o].append(inst.get(o))
+    return np.array(ts), {o: np.array(v) for o, v in rec.items()}
+
+
+def run_me(inst, h, n, inputs, outputs, t0=0.0, rtol=1e-12, atol=1e-12):
+    """Drive a Model-Exchange instance with our own solver (scipy DOP853) and
+    the same zero-order-hold inputs as run_cs (integration restarted at every
+    communication point, where the input jumps)."""
+    from ctypes import POINTER, c_double
+    from scipy.integrate import solve_ivp
+    fmu = inst.fmu
+    nx = inst.md.numberOfContinuousStates
+    x = np.zeros(nx)
+    dx = np.zeros(nx)
+    xp = x.ctypes.data_as(POINTER(c_double))
+    dxp = dx.ctypes.data_as(POINTER(c_double))
+    fmu.getContinuousStates(xp, nx)
+
+    def rhs(t, y):
+        x[:] = y
+        fmu.setTime(t)
+        fmu.setContinuousStates(xp, nx)
+        fmu.getDerivatives(dxp, nx)
+        return dx.copy()
+
+    rec = {o: [inst.get(o)] for o in outputs}
+    ts = [t0]
+    y = x.copy()
+    for k in range(n):
+        ta, tb = t0 + k * h, t0 + (k + 1) * h
+        if inputs is not None:
+            assert inst.set(**inputs(ta)) == 0
+        sol = solve_ivp(rhs, (ta, tb), y, method="DOP853", rtol=rtol, atol=atol)
+        assert sol.success
+        y = sol.y[:, -1].copy()
+        x[:] = y
+        fmu.setTime(tb)
+        fmu.setContinuousStates(xp, nx)
+        fmu.completedIntegratorStep()
+        ts.append(tb)
+        for o in outputs:
+            rec[o].append(inst.get(o))
+    return np.array(ts), {o: np.array(v) for o, v in rec.items()}
