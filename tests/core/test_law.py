@@ -134,3 +134,34 @@ def test_unicycle_converges_from_paper_initial_condition():
     e = res["pose_error_fro"]
     assert e[0] > 3.0 and e[-1] < 2e-3
     assert np.all(np.isfinite(res["tau"]))
+
+
+@pytest.mark.parametrize("which", ["spacecraft", "unicycle"])
+def test_closed_loop_sliding_dynamics_and_non_invariance_of_G_SL(which):
+    """Proofs of Thm 3.3/4.2: the closed loop gives ∇_ṙ ς = −k_s ς + 𝕄♯(Aᵀ dV(g_e)) exactly (plant acceleration from
+    the plant model, ẇ from the law). Consequence: at ς = 0 with g_e ≠ e, ς̇ = 𝕄⁻¹AᵀdV ≠ 0 — G_SL is not forward
+    invariant under the closed loop (the gradient term pushes off it), unlike the kinematic flow."""
+    if which == "spacecraft":
+        cl = spacecraft_loop()
+        S = cl.system
+        g, r, p = SO3.exp([0.4, -0.2, 0.3]), np.zeros(3), None
+    else:
+        cl = unicycle_loop()
+        S = cl.system
+        g, r = SE2.from_pose(0.3, -0.2, 0.4), np.zeros(2)
+    ref = cl.reference(1.7)
+    # put the state on G_SL: ṙ = −w (ς = 0)
+    rdot0 = np.zeros(S.shape_dim)
+    p = S.momentum([0.01, 0.02, -0.01], rdot0) if which == "spacecraft" else np.zeros(0)
+    w = cl.law.evaluate(g, r, rdot0, p, ref)[1]["w"]
+    rdot = -w
+    if which == "spacecraft":  # keep the same body momentum; recompute w (it depends on p only) - already consistent
+        pass
+    tau, d = cl.law.evaluate(g, r, rdot, p, ref)
+    assert np.linalg.norm(d["varsigma"]) < 1e-9 * max(1, np.linalg.norm(rdot))
+    xi = S.body_velocity(r, rdot, p)
+    rddot = S.shape_acceleration(r, rdot, xi, p, tau)
+    vs_dot = rddot + d["w_dot"]
+    expected = np.linalg.solve(S.M(r), S.A(r).T @ d["dV"])
+    assert np.allclose(vs_dot, expected, rtol=1e-9, atol=1e-12 * np.linalg.norm(expected))
+    assert np.linalg.norm(expected) > 1e-6
