@@ -121,8 +121,8 @@ class Inst:
         except FMICallException as e:
             return e.status, None
 
-    def init(self, t0=0.0, **params):
-        self.fmu.setupExperiment(startTime=t0)
+    def init(self, start_time=0.0, **params):
+        self.fmu.setupExperiment(startTime=start_time)
         st = self.set(**params)
         assert st == 0, self.messages()
         self.fmu.enterInitializationMode()
