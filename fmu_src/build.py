@@ -79,10 +79,11 @@ def build_model(name, cc, fmi_inc, gen_root, out_dir, force):
     for h in COMMON_HEADERS:
         files[h] = os.path.join(COMMON, h)
     so = os.path.join(gen, name + ".so")
+    so_tmp = f"{so}.{os.getpid()}.tmp"   # unique: concurrent builds never share a temp file
     cmd = cc + CFLAGS + ["-I", gen, "-I", COMMON, "-I", fmi_inc,
-                         files["model.c"], files["fmi2_glue.c"], "-o", so + ".tmp", "-lm"]
+                         files["model.c"], files["fmi2_glue.c"], "-o", so_tmp, "-lm"]
     stamp = os.path.join(gen, "cc_cmd.txt")
-    cmd_text = shlex.join(cmd)
+    cmd_text = shlex.join(cmd).replace(so_tmp, so + ".tmp")
     old_cmd = open(stamp).read() if os.path.exists(stamp) else None
     deps = list(files.values()) + [os.path.join(fmi_inc, f) for f in
                                    ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")]
@@ -90,13 +91,13 @@ def build_model(name, cc, fmi_inc, gen_root, out_dir, force):
         r = subprocess.run(cmd, capture_output=True, text=True)
         if r.returncode != 0:
             return name, False, f"compilation of {name} failed:\n{cmd_text}\n{r.stdout}{r.stderr}"
-        os.replace(so + ".tmp", so)
+        os.replace(so_tmp, so)
         with open(stamp, "w") as f:
             f.write(cmd_text)
     fmu = os.path.join(out_dir, name + ".fmu")
     md = os.path.join(gen, "modelDescription.xml")
     if force or newer(fmu, [so, md] + list(files.values())):
-        tmp = fmu + ".tmp"
+        tmp = f"{fmu}.{os.getpid()}.tmp"
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
             z.write(md, "modelDescription.xml")
             z.write(so, f"binaries/{PLATFORM}/{name}.so")

@@ -331,8 +331,10 @@ def generate(model_dir, out_dir, sources):
             with open(p) as f:
                 old = f.read()
         if old != content:  # keep mtimes stable for incremental builds
-            with open(p, "w") as f:
+            tmp = f"{p}.{os.getpid()}.tmp"
+            with open(tmp, "w") as f:
                 f.write(content)
+            os.replace(tmp, p)
     return decl["name"]
 
 

@@ -121,3 +121,30 @@ def test_cs_and_me_agree(make, model):
         worst[name] = err
         assert err <= tol, (name, err)
     print(f"\n{model} CS vs ME max abs differences: " + ", ".join(f"{k}={v:.1e}" for k, v in worst.items()))
+
+
+def test_me_quaternion_not_normalized_by_fmu(make):
+    """ME: the FMU keeps |q_raw| off 1 as set by the integrator, outputs use
+    q_raw/|q_raw|, and d|q_raw|^2/dt = 2 k_q (1 - |q_raw|^2) |q_raw|^2 with k_q = 1/s
+    (the kinematic part q (x) (0, Omega) is orthogonal to q)."""
+    from ctypes import POINTER, c_double
+    me = make("Spacecraft3RW", "ME")
+    assert me.init(Omega0=[0.1, -0.2, 0.3], q0=[0.5, 0.5, -0.5, 0.5]) == 0
+    nx = me.md.numberOfContinuousStates
+    x = np.zeros(nx)
+    dx = np.zeros(nx)
+    me.fmu.getContinuousStates(x.ctypes.data_as(POINTER(c_double)), nx)
+    names = [me.md.modelVariables[i].name for i in range(len(me.md.modelVariables))]
+    states = [u.variable.derivative.name for u in me.md.derivatives]
+    iq = [states.index(f"q_raw[{k}]") for k in range(1, 5)]
+    assert "q_raw[1]" in names
+    x[iq] *= 1.1
+    me.fmu.setContinuousStates(x.ctypes.data_as(POINTER(c_double)), nx)
+    me.fmu.getDerivatives(dx.ctypes.data_as(POINTER(c_double)), nx)
+    q = me.get("q")
+    assert np.linalg.norm(q) == pytest.approx(1.0, abs=1e-15)
+    np.testing.assert_allclose(q, x[iq] / np.linalg.norm(x[iq]), rtol=1e-15)
+    R = me.get("R").reshape(3, 3)
+    assert np.max(np.abs(R.T @ R - np.eye(3))) < 1e-15
+    n2 = x[iq] @ x[iq]
+    assert 2 * x[iq] @ dx[iq] == pytest.approx(2 * (1 - n2) * n2, rel=1e-12)

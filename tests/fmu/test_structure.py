@@ -82,3 +82,26 @@ def test_missing_compiler_message(tmp_path):
     assert r.returncode == 1
     lines = [l for l in (r.stdout + r.stderr).splitlines() if l.strip()]
     assert len(lines) == 1 and "gcc" in lines[0]
+
+
+def test_build_is_incremental(tmp_path):
+    """Second build does nothing; touching a source rebuilds only that model."""
+    import time
+    out = tmp_path / "fmus"
+    gen = tmp_path / "gen"
+    build = [sys.executable, os.path.join(ROOT, "fmu_src", "build.py"), "--out", str(out), "--gen", str(gen),
+             "--model", "Lemniscate", "Unicycle"]
+    t0 = time.time()
+    r1 = subprocess.run(build, capture_output=True, text=True, check=True)
+    assert time.time() - t0 < 30
+    assert r1.stdout.count("built") == 2
+    r2 = subprocess.run(build, capture_output=True, text=True, check=True)
+    assert r2.stdout.count("up to date") == 2
+    so = gen / "Lemniscate" / "Lemniscate.so"
+    old = os.path.getmtime(so)
+    time.sleep(0.01)
+    os.utime(gen / "Lemniscate" / "vr.h")   # a dependency changes
+    r3 = subprocess.run(build, capture_output=True, text=True, check=True)
+    assert "built" in [l.split()[0] for l in r3.stdout.splitlines() if "Lemniscate" in l]
+    assert os.path.getmtime(so) > old
+    assert "up to date" in [l for l in r3.stdout.splitlines() if "Unicycle" in l][0]
