@@ -4,13 +4,15 @@
  * symmetric-part branch near pi, the inverse right Jacobian, quaternion <-> R.
  *
  * Conventions
- *   log: theta = arccos(clamp((tr R - 1)/2)) in [0, pi].
+ *   log: theta = atan2(|vee(R - R^T)|/2, (tr R - 1)/2) in [0, pi]  (= arccos of
+ *     the clamped cosine, but accurate to rounding at both ends, where arccos
+ *     loses half the digits; same as geosmc.lie.so3.SO3.angle).
  *     theta < 1e-3 : x = vee(R - R^T)/2 * (1 + theta^2/6 + 7 theta^4/360)
  *     tr R < -1 + 1e-6 (theta near pi): axis a from the column of largest
  *       diagonal of B = ((R+R^T)/2 - cos(theta) I)/(1 - cos(theta)) = a a^T,
- *       sign chosen so that a . vee(R - R^T) >= 0; if vee(R - R^T) == 0
- *       exactly (the singular set theta = pi) the sign is chosen so that the
- *       largest-magnitude component of a is positive.
+ *       sign chosen so that a . vee(R - R^T) >= 0; if |vee(R - R^T)|/2 < 1e-15
+ *       (the singular set theta = pi, up to rounding) the sign is chosen so
+ *       that the largest-magnitude component of a is positive.
  *     otherwise     : x = vee(R - R^T)/2 * theta / sin(theta)
  *   Jr^{-1}(x) = I + 1/2 hat(x) + c(theta) hat(x)^2 with
  *     c = 1/theta^2 - (1 + cos theta)/(2 theta sin theta)
@@ -130,12 +132,12 @@ static inline void so3_log(const double R[9], double x[3]) {
     double tr = R[0] + R[4] + R[8];
     double c = 0.5 * (tr - 1.0), th;
     double v[3];
-    if (c > 1.0) c = 1.0;
-    if (c < -1.0) c = -1.0;
-    th = acos(c);
     v[0] = 0.5 * (R[7] - R[5]);
     v[1] = 0.5 * (R[2] - R[6]);
     v[2] = 0.5 * (R[3] - R[1]);   /* = sin(theta) a */
+    th = atan2(v3_norm(v), c);
+    if (c > 1.0) c = 1.0;
+    if (c < -1.0) c = -1.0;
     if (th < 1e-3) {
         double t2 = th*th, f = 1.0 + t2/6.0 + 7.0*t2*t2/360.0;
         x[0] = v[0]*f; x[1] = v[1]*f; x[2] = v[2]*f;
@@ -153,7 +155,7 @@ static inline void so3_log(const double R[9], double x[3]) {
         a[0] = B[k]; a[1] = B[3+k]; a[2] = B[6+k];
         n = v3_norm(a);
         a[0] /= n; a[1] /= n; a[2] /= n;
-        if (v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0) {
+        if (v3_norm(v) >= 1e-15) {
             if (v3_dot(a, v) < 0.0) { a[0] = -a[0]; a[1] = -a[1]; a[2] = -a[2]; }
         } else {
             int m = 0;
