@@ -26,8 +26,16 @@ def _run(system: str, args) -> tuple:
     mode = args.mode
     if args.backend == "fmu":
         from .cosim.scenarios import spacecraft_fmu
+        from .lie import SO3
+        from .scenarios import spacecraft as scn
+        from .systems.spacecraft import PHI_DOT_MAX_DEFAULT, TAU_MAX_DEFAULT
 
-        res = spacecraft_fmu(mode=mode, t_end=args.t_end, h=h or 0.1, fmu_dir=str(args.fmu_dir))
+        g = scn.SPACECRAFT_GAINS
+        q0 = SO3.to_quaternion(scn.initial_state(mode).g0)
+        res = spacecraft_fmu(mode=mode, t_end=args.t_end, h=h or 0.1, lambda_=g["lambda"], k_s=g["k_s"], q0=q0,
+                             tau_max=TAU_MAX_DEFAULT, phi_dot_max=PHI_DOT_MAX_DEFAULT, fmu_dir=str(args.fmu_dir),
+                             axis=scn.SLEW["axis"], angle=scn.SLEW["angle"], t0=scn.SLEW["t0"], T=scn.SLEW["T"],
+                             amp=scn.TRACK["amp"], freq=scn.TRACK["freq"])
         ref = spacecraft_scenario(mode, t_end=args.t_end, sample_time=h or 0.1) if args.compare else None
         return res, ref
     return spacecraft_scenario(mode, t_end=args.t_end, sample_time=h or None), None

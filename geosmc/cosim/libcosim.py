@@ -19,12 +19,15 @@ from .scenarios import LEMNISCATE, UNICYCLE_GAINS, UNICYCLE_X0, _gains
 
 
 def unicycle_libcosim(t_end: float = 8.0, h: float = 1e-3, gains=None, fmu_dir="build/fmus", stride: int = 1,
-                      *, x0=UNICYCLE_X0, h_int: float | None = None) -> SimulationResult:
+                      *, x0=UNICYCLE_X0, h_int: float | None = None, log_level: str = "WARNING") -> SimulationResult:
     """Lemniscate → UnicycleSMC ⇄ Unicycle on libcosim's fixed-step algorithm (step h s, recorded every stride)."""
     from fmpy import read_model_description
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimSlave import CosimLocalSlave
+
+    log_output_level(getattr(CosimLogLevel, log_level.upper()))
 
     g = _gains(UNICYCLE_GAINS, gains)
     h_int = min(h, 1e-3) if h_int is None else h_int

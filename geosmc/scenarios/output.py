@@ -36,10 +36,18 @@ def write_scenario(res, out_dir, name: str, *, reference=None, extra=None) -> di
 
 
 def max_deviation(res, reference, keys=("pose_error_fro", "xi_e_norm", "varsigma_norm", "tau_norm")) -> dict:
-    """Max |a − b| of each diagnostic after interpolating the reference run onto this run's time grid."""
+    """Max |a − b| of each diagnostic at the sample times both runs share (interpolation would add its own error);
+    falls back to linear interpolation when the grids share fewer than two points."""
+    ia = np.searchsorted(reference.t, res.t)
+    ia = np.clip(ia, 0, len(reference.t) - 1)
+    common = np.abs(reference.t[ia] - res.t) <= 1e-9 * max(1.0, float(res.t[-1]))
     out = {}
     for k in keys:
         a = np.asarray(res[k], float)
-        b = np.interp(res.t, reference.t, np.asarray(reference[k], float))
-        out[k] = float(np.max(np.abs(a - b)))
+        bref = np.asarray(reference[k], float)
+        if np.count_nonzero(common) >= 2:
+            d = np.abs(a[common] - bref[ia[common]])
+        else:
+            d = np.abs(a - np.interp(res.t, reference.t, bref))
+        out[k] = float(np.max(d))
     return out
