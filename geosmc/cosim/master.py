@@ -98,6 +98,7 @@ class FMUInstance:
         self.fmu = None
         self._instantiated = False
         self._initialized = False
+        self.failed = False  # a call returned Error: fmi2Terminate is not allowed any more, only fmi2FreeInstance
         self.unzip = extract(self.path)
         try:
             if kind == "cs":
@@ -186,6 +187,7 @@ class FMUInstance:
         try:
             return fn()
         except Exception as e:  # fmpy raises FMICallException on status > Warning
+            self.failed = True
             raise FMUError(f"{self.name}: {what} failed ({e})\n{self.log.tail()}") from e
 
     def initialize(self, parameters: dict | None = None, start_time: float = 0.0) -> None:
@@ -200,7 +202,7 @@ class FMUInstance:
         """terminate + freeInstance (each attempted even if the previous failed), then unload and delete files."""
         fmu = self.fmu
         if fmu is not None:
-            if self._initialized:
+            if self._initialized and not self.failed:
                 try:
                     fmu.terminate()
                 except Exception:
@@ -400,6 +402,7 @@ class CoSimulation:
         ts = np.empty(n_rec)
 
         def fail(what, name, status, t):
+            insts[name].failed = True
             raise FMUError(f"{name}: {what} returned {_STATUS.get(status, status)} at t = {t!r}\n{log.tail()}")
 
         def evaluate(t):
