@@ -83,6 +83,9 @@ def unicycle_fmu(t_end: float = 200.0, h: float = 1e-3, gains=None, fmu_dir="bui
     }
     for k in ("x", "y", "theta", "sigma", "sigma_dot", "nu", "omega"):
         series[k] = plant[k]
+    # the FMU's heading is its (unwrapped) state; the Python result reports atan2 of the attitude, in (−π, π]
+    series["theta_unwrapped"] = plant["theta"]
+    series["theta"] = np.arctan2(np.sin(plant["theta"]), np.cos(plant["theta"]))
     for k, v in ref.items():
         series[k] = v
     raw.series = series

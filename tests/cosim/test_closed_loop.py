@@ -54,6 +54,9 @@ def test_result_shape(uni_fmu):
     for k, n in (("tau", 2), ("sigma_dot", 2), ("sigma", 2)):
         assert r[k].shape == (len(r.t), n), k
     assert np.all(np.isfinite(r.columns()["tau[1]"]))
+    # θ as the Python result reports it (atan2, in (−π, π]); the FMU's unwrapped state is kept alongside
+    assert np.all(np.abs(r["theta"]) <= math.pi)
+    assert np.allclose(np.remainder(r["theta_unwrapped"] - r["theta"] + 1.0, 2 * math.pi), 1.0)
 
 
 def test_unicycle_matches_python(uni_fmu, uni_py):
