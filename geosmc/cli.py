@@ -116,6 +116,13 @@ def cmd_check_kinematic(args) -> int:
     return 0
 
 
+def cmd_bench(args) -> int:
+    from .scenarios.bench import run_bench
+
+    run_bench(args.out, t_end=args.t_end, fmu_dir=str(args.fmu_dir))
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="geosmc", description=__doc__)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -148,6 +155,12 @@ def main(argv=None) -> int:
     k.add_argument("-n", type=int, default=4000)
     k.add_argument("--json", default=None)
     k.set_defaults(func=cmd_check_kinematic)
+
+    b = sub.add_parser("bench", help="wall-time ratios of the Python and FMU runs of the unicycle loop")
+    b.add_argument("--out", default="out/bench")
+    b.add_argument("--t-end", type=float, default=5.0)
+    b.add_argument("--fmu-dir", type=Path, default=DEFAULT_FMU_DIR)
+    b.set_defaults(func=cmd_bench)
 
     args = ap.parse_args(argv)
     if getattr(args, "t_end", 0) is None:
