@@ -29,7 +29,8 @@ variables.json format::
 * "state": true -> a continuous state; the generator adds der(v[i]) locals.
 * Outputs depend on all states (models with states) or on all inputs (models
   without states, i.e. direct feedthrough); derivatives depend on states and
-  inputs. "depends": [names...] overrides this per variable (base names).
+  inputs. "depends": [base names...] overrides this for an output,
+  "der_depends": [base names...] for the derivative of a state.
 * Parameters are causality="parameter", variability="fixed", initial="exact".
 * Outputs / states / derivatives without start are initial="calculated".
 """
@@ -105,7 +106,7 @@ def build(decl):
                        description=var.get("description", ""),
                        start=None if start is None else start[k],
                        state=bool(var.get("state")), depends=var.get("depends"),
-                       derivative_of=None)
+                       derivative_of=None, der_depends=var.get("der_depends"))
             if typ == "Real":
                 s.vr = real_vr
                 real_vr += 1
@@ -123,7 +124,7 @@ def build(decl):
         d = Scalar(name=f"der({st.name})", cname=f"der_{st.cname}", base=f"der({st.base})",
                    type="Real", causality="local", unit=None,
                    description=f"derivative of {st.name}", start=None, state=False,
-                   depends=None, derivative_of=st)
+                   depends=st.der_depends, derivative_of=st)
         d.vr = real_vr
         real_vr += 1
         ders.append(d)

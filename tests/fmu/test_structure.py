@@ -105,3 +105,62 @@ def test_build_is_incremental(tmp_path):
     assert "built" in [l.split()[0] for l in r3.stdout.splitlines() if "Lemniscate" in l]
     assert os.path.getmtime(so) > old
     assert "up to date" in [l for l in r3.stdout.splitlines() if "Unicycle" in l][0]
+
+
+@pytest.mark.parametrize("model", ["Spacecraft3RW", "Unicycle", "SpacecraftSMC", "UnicycleSMC"])
+def test_declared_dependencies_cover_numerical_ones(make, model):
+    """Perturb each state and input of an ME instance; every output and
+    derivative that changes must list that state/input in ModelStructure."""
+    from ctypes import POINTER, c_double
+    inst = make(model, "ME")
+    params = {"Spacecraft3RW": {"Omega0": [0.1, -0.2, 0.3], "phi_dot0": [1.0, 2.0, 3.0], "q0": [0.9, 0.1, 0.3, -0.2]},
+              "Unicycle": {"theta0": 0.3}}.get(model, {})
+    assert inst.init(**params) == 0
+    md = inst.md
+    nx = md.numberOfContinuousStates
+    states = [u.variable.derivative for u in md.derivatives]
+    inputs = [v for v in md.modelVariables if v.causality == "input"]
+    outs = [u.variable for u in md.outputs]
+    declared = {u.variable.name: {d.name for d in u.dependencies} for u in list(md.outputs) + list(md.derivatives)}
+    x = np.zeros(nx)
+    dx = np.zeros(nx)
+    xp, dxp = x.ctypes.data_as(POINTER(c_double)), dx.ctypes.data_as(POINTER(c_double))
+    if nx:
+        inst.fmu.getContinuousStates(xp, nx)
+    if model == "SpacecraftSMC":
+        from conftest import expm_so3
+        inst.set(R=expm_so3([0.3, 0.2, -0.4]).ravel(), Omega=[0.01, 0.02, 0.03], phi_dot=[1, 2, 3],
+                 Omega_d=[0.01, 0, 0], Omega_d_dot=[0, 0.001, 0])
+    if model == "UnicycleSMC":
+        inst.set(x=0.3, y=0.2, theta=0.1, sigma_dot=[1, 2], nu_d=0.1, omega_d=0.05, nu_d_dot=0.01, omega_d_dot=0.01)
+
+    def evaluate():
+        if nx:
+            inst.fmu.setContinuousStates(xp, nx)
+        vals = {v.name: inst.get(v.name) for v in outs}
+        if nx:
+            inst.fmu.getDerivatives(dxp, nx)
+            for k, u in enumerate(md.derivatives):
+                vals[u.variable.name] = dx[k]
+        return vals
+
+    base = evaluate()
+    knowns = [("state", k, s) for k, s in enumerate(states)] + [("input", None, v) for v in inputs]
+    for kind, k, var in knowns:
+        if kind == "state":
+            old = x[k]
+            x[k] = old + 1e-3 * (1 + abs(old))
+        else:
+            if var.name.startswith(("R[", "R_d[")):
+                continue  # a single-entry change leaves SO(3): the controller rejects it
+            old = inst.get(var.name)
+            inst.set(**{var.name: old + 1e-3 * (1 + abs(old))})
+        new = evaluate()
+        for name, val in new.items():
+            if val != base[name]:
+                assert var.name in declared[name], (name, var.name)
+        if kind == "state":
+            x[k] = old
+        else:
+            inst.set(**{var.name: old})
+    evaluate()
