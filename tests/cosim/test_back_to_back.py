@@ -292,3 +292,42 @@ def test_attitude_reference(fmu_dir, mode):
         inst.close()
     print(f"AttitudeReference ({mode}) max rel errors:", worst)
     assert max(worst.values()) < RTOL, worst
+
+
+# ---------------------------------------------------------------------------------------- singular points
+def test_controllers_at_singular_points(fmu_dir):
+    """The shared conventions where the laws are not smooth: g_e = e; v_z = 0 ≠ θ (β := 0); z_x = 0 ≠ z_y
+    (β := −(π/2) sign z_y); θ_e = π on SE(2); ϑ = π on SO(3) (log's branch with the largest component positive)."""
+    uni = Unicycle()
+    law = SlidingModeTracking(uni, SE2LogController(10.0, 0.01, 0.1), SlidingModeGains(1.5, 2.2))
+    ctl = CS(fmu_dir / "UnicycleSMC.fmu", dict(TABLE1))
+    cases = [((0.3, 0.2, 0.5), (0.3, 0.2, 0.5)), ((0.3, 0.2, 0.5), (0.3, 0.2, -1.0)),
+             ((0.3, 0.2, 0.5), (0.3, 0.2, 0.5 - math.pi)), ((1, 0, 0), (0, 0, 0)), ((0, 1, 0), (0, 0, 0)),
+             ((0, -1, 0), (0, 0, 0)), ((0, 1, math.pi / 2), (0, 0, math.pi / 2))]
+    try:
+        for (x, y, th), (xd, yd, thd) in cases:
+            sd = np.array([1.0, -2.0])
+            ref = Reference(SE2.from_pose(xd, yd, thd), np.array([0.2, 0, 0.1]), np.array([0.01, 0, -0.02]))
+            tau, d = law.evaluate(SE2.from_pose(x, y, th), np.zeros(2), sd, np.zeros(0), ref)
+            out = ctl({"x": x, "y": y, "theta": th, "sigma_dot": sd, "x_d": xd, "y_d": yd, "theta_d": thd,
+                       "nu_d": 0.2, "omega_d": 0.1, "nu_d_dot": 0.01, "omega_d_dot": -0.02}, ("tau", "V_G"))
+            assert relerr(out["tau"], tau) < RTOL, ((x, y, th), (xd, yd, thd))
+            assert abs(out["V_G"][0] - d["V_G"]) <= 1e-12 * max(d["V_G"], 1.0)
+    finally:
+        ctl.close()
+    sc = Spacecraft()
+    law = SlidingModeTracking(sc, SO3LogController(), SlidingModeGains(0.1, 0.5))
+    ctl = CS(fmu_dir / "SpacecraftSMC.fmu", {"lambda": 0.1, "k_s": 0.5})
+    try:
+        for w in ([0, 0, 0], [math.pi, 0, 0], [0, 0, -math.pi], [math.pi / 2 ** 0.5, math.pi / 2 ** 0.5, 0],
+                  [1e-9, 0, 0]):
+            R = SO3.exp(np.array(w, float))
+            Om, pd = np.array([0.01, 0, 0.02]), np.array([10.0, -20, 30])
+            tau, d = law.evaluate(R, np.zeros(3), pd, sc.momentum(Om, pd), Reference(np.eye(3), np.zeros(3),
+                                                                                    np.zeros(3)))
+            out = ctl({"R": R.reshape(9), "Omega": Om, "phi_dot": pd, "R_d": np.eye(3).reshape(9),
+                       "Omega_d": np.zeros(3), "Omega_d_dot": np.zeros(3)}, ("tau", "attitude_error"))
+            assert relerr(out["tau"], tau) < RTOL, w
+            assert abs(out["attitude_error"][0] - SO3.angle(R)) < 1e-12
+    finally:
+        ctl.close()
