@@ -45,7 +45,6 @@ class Inst:
     def __init__(self, unzipped, model, kind="CS", name="inst"):
         from fmpy.fmi2 import (FMU2Slave, FMU2Model, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
                                fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, calloc, free)
-        from fmpy.logging import addLoggerProxy
         d, md = unzipped[model]
         self.md = md
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
@@ -59,7 +58,6 @@ class Inst:
         cb.logger = fmi2CallbackLoggerTYPE(logger)
         cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(cb))
         self._cb = cb
         self._logger = logger
         cls = FMU2Slave if kind == "CS" else FMU2Model
