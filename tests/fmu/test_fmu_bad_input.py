@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import MODELS, expm_so3
+from fmutools import MODELS, expm_so3
 
 FMI_ERROR = 3
 

@@ -3,7 +3,7 @@ of their own outputs (Omega_d vs FD of R_d, nu_d vs FD of (x_d, y_d), ...)."""
 import numpy as np
 import pytest
 
-from conftest import expm_so3, rotx, roty, rotz, run_cs, vee
+from fmutools import expm_so3, rotx, roty, rotz, run_cs, vee
 
 DT = 1e-3
 

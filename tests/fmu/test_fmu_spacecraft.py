@@ -5,7 +5,7 @@ torque, closed-form spin-up), never from the program's own output."""
 import numpy as np
 import pytest
 
-from conftest import rotz, run_cs, run_me
+from fmutools import rotz, run_cs, run_me
 
 J = np.diag([900.0, 800.0, 600.0])
 JS = 0.0796

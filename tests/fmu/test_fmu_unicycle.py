@@ -1,7 +1,7 @@
 """Unicycle plant against closed-form solutions; fmpy's CVode on the ME side."""
 import numpy as np
 
-from conftest import run_cs
+from fmutools import run_cs
 
 MU, JR, JSIG, RHO, D = 3.0, 0.025, 6e-5, 0.05, 0.165
 

@@ -71,7 +71,7 @@ def test_exit_initialization_twice(make):
 
 
 def test_free_instance_twice_does_not_crash(unzipped):
-    from conftest import Inst
+    from fmutools import Inst
     inst = Inst(unzipped, "Spacecraft3RW")
     assert inst.init() == 0
     inst.fmu.fmi2FreeInstance(inst.c)

@@ -9,7 +9,7 @@ import zipfile
 import numpy as np
 import pytest
 
-from conftest import MODELS, ROOT
+from fmutools import MODELS, ROOT
 
 
 @pytest.mark.parametrize("model", MODELS)
@@ -128,7 +128,7 @@ def test_declared_dependencies_cover_numerical_ones(make, model):
     if nx:
         inst.fmu.getContinuousStates(xp, nx)
     if model == "SpacecraftSMC":
-        from conftest import expm_so3
+        from fmutools import expm_so3
         inst.set(R=expm_so3([0.3, 0.2, -0.4]).ravel(), Omega=[0.01, 0.02, 0.03], phi_dot=[1, 2, 3],
                  Omega_d=[0.01, 0, 0], Omega_d_dot=[0, 0.001, 0])
     if model == "UnicycleSMC":
