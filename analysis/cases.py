@@ -158,8 +158,8 @@ def analyze_unicycle(params=None, gains=None, *, quick: bool = False, progress: 
             "xi_u_limit_expected": [0.0, 0.0, -g["k_b"] * math.pi / 4],
             "property_ii_defect_xi_u(g^-1)+xi_u(g)": prop_ii,
             "finding": "No Jacobian at the identity: f(εd) does not tend to f(0) = 0 as ε → 0 (θ̇_e → −λk_bβ(d) "
-                       "≠ 0, ς̄̇ ~ k₂β∇β grows like 1/ε); control.linearize returns matrices whose entries scale "
-                       "like 1/eps.",
+                       "≠ 0, ς̄̇ ~ k₂β∇β grows like 1/ε); control.linearize returns matrices whose entries grow "
+                       "like 1/eps² (the 1/ε term divided by the step).",
         },
         "empirical_rates": {k: {kk: vv for kk, vv in v.items() if kk not in ("fits",)} for k, v in summ.items()},
         "theorem_4_2": bnd,

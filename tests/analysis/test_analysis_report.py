@@ -1,0 +1,29 @@
+"""write_report(quick=True) writes the three files with the agreed JSON shape."""
+import json
+
+from analysis.report import write_report
+
+KEYS = ("params", "gains", "measured_rate", "certified_rate", "bound_state_rate", "bound_w_rate", "margin", "verdict")
+
+
+def test_write_report_quick(tmp_path):
+    write_report(tmp_path, quick=True, progress=False)
+    for f in ("index.html", "report.md", "report.json"):
+        assert (tmp_path / f).is_file()
+    html = (tmp_path / "index.html").read_text()
+    assert "data:image/png;base64," in html and "<img src=\"http" not in html
+    r = json.loads((tmp_path / "report.json").read_text())
+    sc, uc = r["systems"]["spacecraft"], r["systems"]["unicycle"]
+    assert len(sc) >= 4 and len(uc) >= 1
+    for c in sc + uc:
+        for k in KEYS:
+            assert k in c
+    for c in sc:
+        assert "J" in c["params"] and "Js" in c["params"]
+        assert c["verdict"] in ("holds", "violated")
+        assert c["measured_rate"] > 0 and c["certified_rate"] > 0 and c["bound_state_rate"] > 0
+        assert all(len(p) == 2 for p in c["poles"])
+    u = uc[0]
+    assert u["verdict"] == "not_linearizable" and "poles" not in u
+    assert u["measured_rate"] > 0
+    assert r["broken_controller_check"]["verdict"] == "violated"
