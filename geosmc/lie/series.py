@@ -60,11 +60,13 @@ def one_minus_alpha_over_t(t: float) -> float:
 
 
 def so3_jinv_coeff(t: float) -> float:
-    """Coefficient c(t) of hat(x)² in J_r⁻¹(x) = I + ½hat(x) + c hat(x)²: 1/t² − (1+cos t)/(2 t sin t)."""
+    """Coefficient c(t) of hat(x)² in J_r⁻¹(x) = I + ½hat(x) + c hat(x)²: 1/t² − (1+cos t)/(2 t sin t)
+    = 1/t² − cot(t/2)/(2t) (the cot form has no cancellation near π; c(π) = 1/π², finite — it blows up at 2π)."""
     if abs(t) < _SMALL:
         t2 = t * t
         return 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0
-    return 1.0 / (t * t) - (1.0 + math.cos(t)) / (2.0 * t * math.sin(t))
+    h = 0.5 * t
+    return 1.0 / (t * t) - math.cos(h) / (2.0 * t * math.sin(h))
 
 
 def sin_half_over_t(t: float) -> float:

@@ -111,7 +111,7 @@ class SO3:
 
     @staticmethod
     def right_jacobian_inv(w) -> np.ndarray:
-        """J_r⁻¹(x): d/dt log(R)^∨ = J_r⁻¹(x) Ω for Ṙ = R Ω^ (finite for ϑ < π; unbounded as ϑ → π)."""
+        """J_r⁻¹(x): d/dt log(R)^∨ = J_r⁻¹(x) Ω for Ṙ = R Ω^ (finite on ϑ ∈ [0, π]; singular only at 2π)."""
         return SO3.left_jacobian_inv(-np.asarray(w, dtype=float))
 
     @staticmethod
