@@ -28,6 +28,7 @@
 #include <math.h>
 #include "fmi2_glue.h"
 #include "so3.h"
+#include "inertia_check.h"
 
 #define K_Q 1.0
 /* aux layout */
@@ -36,20 +37,8 @@
 #define AUX_I    18   /* 9 */
 
 int model_check_parameters(ModelInstance *M) {
-    const double *J = &M->r[VR_J];
-    double Jmax = 0.0, nq;
-    int i, j, bad = 0;
-    for (i = 0; i < 9; i++) if (fabs(J[i]) > Jmax) Jmax = fabs(J[i]);
-    for (i = 0; i < 3; i++)
-        for (j = i + 1; j < 3; j++)
-            if (fabs(J[3*i+j] - J[3*j+i]) > 1e-12 * Jmax) {
-                LOG_ERROR(M, "parameter J must be symmetric: J[%d,%d]=%g != J[%d,%d]=%g", i+1, j+1, J[3*i+j], j+1, i+1, J[3*j+i]);
-                bad = 1;
-            }
-    if (!bad && !m3_is_spd_cholesky(J)) {
-        LOG_ERROR(M, "parameter J must be positive definite (Cholesky factorization failed)");
-        bad = 1;
-    }
+    double nq;
+    int i, bad = check_inertia3(M, &M->r[VR_J], "J");
     for (i = 0; i < 3; i++)
         if (!(M->r[VR_Js + i] > 0.0)) { LOG_ERROR(M, "parameter Js[%d] must be > 0 (got %g)", i+1, M->r[VR_Js + i]); bad = 1; }
     nq = 0.0;

@@ -21,31 +21,14 @@
 #include <math.h>
 #include "fmi2_glue.h"
 #include "so3.h"
+#include "inertia_check.h"
 
 #define AUX_I    0
 #define AUX_IINV 9
 #define AUX_MM   18
 
-static int check_J(ModelInstance *M) {
-    const double *J = &M->r[VR_J];
-    double Jmax = 0.0;
-    int i, j, bad = 0;
-    for (i = 0; i < 9; i++) if (fabs(J[i]) > Jmax) Jmax = fabs(J[i]);
-    for (i = 0; i < 3; i++)
-        for (j = i + 1; j < 3; j++)
-            if (fabs(J[3*i+j] - J[3*j+i]) > 1e-12 * Jmax) {
-                LOG_ERROR(M, "parameter J must be symmetric: J[%d,%d]=%g != J[%d,%d]=%g", i+1, j+1, J[3*i+j], j+1, i+1, J[3*j+i]);
-                bad = 1;
-            }
-    if (!bad && !m3_is_spd_cholesky(J)) {
-        LOG_ERROR(M, "parameter J must be positive definite (Cholesky factorization failed)");
-        bad = 1;
-    }
-    return bad;
-}
-
 int model_check_parameters(ModelInstance *M) {
-    int i, bad = check_J(M);
+    int i, bad = check_inertia3(M, &M->r[VR_J], "J");
     for (i = 0; i < 3; i++)
         if (!(M->r[VR_Js + i] > 0.0)) { LOG_ERROR(M, "parameter Js[%d] must be > 0 (got %g)", i+1, M->r[VR_Js + i]); bad = 1; }
     if (!(M->r[VR_lambda] > 0.0)) { LOG_ERROR(M, "parameter lambda must be > 0 (got %g)", M->r[VR_lambda]); bad = 1; }
