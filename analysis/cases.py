@@ -24,7 +24,7 @@ SPACECRAFT_INERTIAS = {
     "diag(1,2,3)·10": np.diag([10.0, 20.0, 30.0]),
     "non-diagonal SPD": np.array([[12.0, 1.5, -0.8], [1.5, 9.0, 0.6], [-0.8, 0.6, 7.0]]),
 }
-SPACECRAFT_GAINS = [(0.01, 0.02), (0.5, 1.0)]
+SPACECRAFT_GAINS = [(0.01, 0.02), (0.5, 1.0), (1.0, 0.3)]  # actuator-feasible; λ < k_s; λ > k_s
 UNICYCLE_GAINS = {"lambda": 1.5, "k_s": 2.2, "k_b": 10.0, "k_1": 0.01, "k_2": 0.1}
 
 

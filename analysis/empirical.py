@@ -39,9 +39,13 @@ def se2_pose_error_fro(z) -> np.ndarray:
 
 
 def estimate_floor(y, tail: float = 0.25) -> float:
-    """The level at which a decaying signal stops decaying: median of the last ``tail`` fraction of the run."""
+    """The level at which a decaying signal stops decaying: median of the last ``tail`` fraction of the run, or 0 if
+    the signal is still decaying there (median of the last tenth < 0.2 × that of the tenth before the tail)."""
     y = np.asarray(y, float)
     n = max(3, int(len(y) * tail))
+    m = max(2, int(len(y) * 0.1))
+    if np.median(y[-m:]) < 0.2 * np.median(y[-n - m:-n]):
+        return 0.0
     return float(np.median(y[-n:]))
 
 
@@ -123,17 +127,29 @@ def unicycle_local_runs(uni, gains: dict, reference=None, *, xi_d=(0.1, 0.0, 0.0
     return {"t": ts, "X": Xs, "pose_error_fro": pe, "W": W, "z_norm": nz, "t_starts": offs, "r0": r0, "h": h}
 
 
-def summarize_unicycle_runs(runs: dict, floor_factor: float = 30.0) -> dict:
-    """Per-direction fits of ‖I − g_e‖_F above the floor, plus the transient excursion max‖I − g_e‖_F / initial."""
+def chatter_floor(y, i_peak: int = 0, upper_fraction: float = 1e-2) -> float:
+    """Floor of a fixed-step run of a discontinuous vector field: the median level after the first upward jump
+    (y grows by > 1.5× between samples) once y has decayed below upper_fraction × peak; falls back to
+    estimate_floor when there is no jump (still decaying, or a smooth system)."""
+    y = np.asarray(y, float)
+    peak = y[i_peak]
+    for i in range(i_peak, len(y) - 1):
+        if y[i] < upper_fraction * peak and y[i + 1] > 1.5 * y[i]:
+            return float(np.median(y[i:]))
+    return estimate_floor(y)
+
+
+def summarize_unicycle_runs(runs: dict, floor_factor: float = 30.0, upper_fraction: float = 1e-2) -> dict:
+    """Per-direction fits of ‖I − g_e‖_F between upper_fraction × its peak and floor_factor × the floor, plus the transient excursion max‖I − g_e‖_F / initial."""
     t, pe, W = runs["t"], runs["pose_error_fro"], runs["W"]
     fits, wfits = [], []
     for j in range(pe.shape[1]):
         y = pe[:, j]
-        fl = estimate_floor(y)
         i_peak = int(np.argmax(y))
-        fits.append(fit_decay_rate(t, y, upper=0.3 * y[i_peak] if y[i_peak] > y[0] else None, floor=fl,
-                                   floor_factor=floor_factor))
-        wfits.append(fit_decay_rate(t, W[:, j], upper=0.3 * np.max(W[:, j]), floor=estimate_floor(W[:, j]),
+        fl = chatter_floor(y, i_peak, upper_fraction)
+        # asymptotic local rate: fit after the excursion has decayed by 100× and above 30× the floor
+        fits.append(fit_decay_rate(t, y, upper=upper_fraction * y[i_peak], floor=fl, floor_factor=floor_factor))
+        wfits.append(fit_decay_rate(t, W[:, j], upper=upper_fraction * np.max(W[:, j]), floor=estimate_floor(W[:, j]),
                                     floor_factor=floor_factor))
     rates = np.array([f["rate"] for f in fits])
     wr = np.array([f["rate"] for f in wfits])

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -29,7 +30,7 @@ from .bounds import so3_y_inf  # noqa: E402
 from .cases import (SPACECRAFT_GAINS, SPACECRAFT_INERTIAS, UNICYCLE_GAINS, analyze_spacecraft,  # noqa: E402
                     analyze_unicycle)
 from .empirical import log, rk4_batch  # noqa: E402
-from .sweep import spacecraft_gain_sweep  # noqa: E402
+from .sweep import spacecraft_gain_sweep, unicycle_gain_sweep  # noqa: E402
 from geosmc.systems import Spacecraft  # noqa: E402
 
 
@@ -63,9 +64,9 @@ def _png(fig) -> str:
 
 def plot_pole_maps(sc_cases) -> str:
     n = len(sc_cases)
-    cols = 2
+    cols = 3
     rows = int(math.ceil(n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(11, 3.2 * rows), squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=(15, 3.6 * rows), squeeze=False)
     for ax, c in zip(axes.flat, sc_cases):
         P = np.array(c["poles"])
         ax.plot(P[:, 0], P[:, 1], "x", ms=9, mew=2, label="poles (linearization)")
@@ -77,6 +78,8 @@ def plot_pole_maps(sc_cases) -> str:
         ax.set_xlabel("Re (1/s)")
         ax.set_ylabel("Im (1/s)")
         ax.grid(alpha=0.3)
+        ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(4))
+    fig.subplots_adjust(hspace=0.45, wspace=0.3)
     axes.flat[0].legend(fontsize=7)
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
@@ -110,8 +113,25 @@ def plot_decay(sc_cases) -> str:
     return _png(fig)
 
 
-def plot_sweeps(sweeps) -> str:
-    fig, axes = plt.subplots(1, len(sweeps), figsize=(5.2 * len(sweeps), 4.2), squeeze=False)
+def plot_sweeps(sweeps, usweep=None) -> str:
+    n = len(sweeps) + (usweep is not None)
+    fig, axes = plt.subplots(1, n, figsize=(5.0 * n, 4.2), squeeze=False)
+    if usweep is not None:
+        ax = axes[0, -1]
+        L, K = np.array(usweep["lambda"]), np.array(usweep["k_s"])
+        R = np.asarray(usweep["measured_rate"], float)
+        im = ax.pcolormesh(L, K, R, shading="nearest", cmap="magma")
+        for i in range(len(K)):
+            for j in range(len(L)):
+                ax.text(L[j], K[i], "n/a" if not np.isfinite(R[i, j]) else f"{R[i, j]:.2f}", ha="center",
+                        va="center", color="c", fontsize=7)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("λ (1/s)")
+        ax.set_ylabel("k_s (1/s)")
+        ax.set_title("unicycle: empirical local rate (1/s), straight line\nno margin: Thm 4.2 gives no finite bound "
+                     "(b₁ = 0)", fontsize=9)
+        fig.colorbar(im, ax=ax)
     for ax, (name, s) in zip(axes[0], sweeps.items()):
         L, K = np.array(s["lambda"]), np.array(s["k_s"])
         R = np.asarray(s["ratio"])
@@ -285,6 +305,10 @@ def write_report(out_dir, quick: bool = False, unicycle_result=None, progress: b
         if progress:
             log(f"[report] gain sweep {name}")
         sweeps[name] = spacecraft_gain_sweep(Spacecraft(J), grid, grid, y_info=y_info, progress=progress)
+    ug = np.array([0.75, 1.5, 3.0]) if quick else np.array([0.75, 1.0, 1.5, 2.0, 3.0])
+    kg = np.array([0.5, 2.2, 5.0]) if quick else np.array([0.5, 1.0, 2.2, 3.5, 5.0])
+    usweep = unicycle_gain_sweep(Unicycle(**TABLE1), ug, kg, n_dirs=2 if quick else 4, t_end=10.0 if quick else 14.0,
+                                 progress=progress)
     if unicycle_result is None:
         if progress:
             log("[report] paper scenario (RK4, h = 1 ms)")
@@ -300,14 +324,14 @@ def write_report(out_dir, quick: bool = False, unicycle_result=None, progress: b
     imgs = {
         "poles": plot_pole_maps(sc_cases),
         "decay": plot_decay(sc_cases),
-        "sweep": plot_sweeps(sweeps),
+        "sweep": plot_sweeps(sweeps, usweep),
         "unicycle_local": plot_unicycle_local(uc),
         "paper_figure": plot_paper_figure(unicycle_result),
     }
     report = {
         "systems": {"spacecraft": [_clean(c) for c in sc_cases], "unicycle": [_clean(uc)]},
         "broken_controller_check": _clean(broken),
-        "gain_sweep": {k: _clean({kk: vv for kk, vv in s.items()}) for k, s in sweeps.items()},
+        "gain_sweep": {"spacecraft": {k: _clean(s) for k, s in sweeps.items()}, "unicycle": _clean(usweep)},
         "paper_scenario": {"summary": paper_summary, "t_end": float(tt[-1]),
                            "pose_error_fro_final": float(pe[-1])},
         "meta": {"quick": quick, "wall_time_s": time.perf_counter() - t_wall,
