@@ -17,6 +17,8 @@ from .linear import (certified_rate, directional_differentiability, jacobians_ag
                      linearize_eps_spread, linearize_numerical, poles_and_damping)
 from .models import spacecraft_closed_loop, unicycle_closed_loop
 
+ENVELOPE_RTOL = 1e-4  # W(t) ≤ W(0)e^{−bound_w t} is checked on an LSODA run (rtol 1e-9) whose W spans ~6 decades;
+# the bound is tight when the start is on the ς-mode with 2k_s ≤ λy (W-rate exactly 2k_s)
 RATE_RTOL = 1e-9  # relative tolerance of the "measured ≥ bound" comparison (the local bound can be tight)
 
 SPACECRAFT_INERTIAS = {
@@ -100,7 +102,8 @@ def analyze_spacecraft(J, Js=JS_DEFAULT, lambda_=0.01, k_s=0.02, *, y_info=None,
             "fitted_rate": td["fit"]["rate"], "fit_r2": td["fit"]["r2"], "t_end": float(res.t[-1]),
             "dominant_eigenvalue": td["dominant_eigenvalue"],
             "relative_agreement": abs(td["fit"]["rate"] - measured) / measured,
-            "W_below_envelope": bool(np.all(W <= env * (1 + 1e-6) + 1e-300)),
+            "W_below_envelope": bool(np.all(W <= env * (1 + ENVELOPE_RTOL) + 1e-300)),
+            "envelope_rtol": ENVELOPE_RTOL,
             "W_envelope_worst_ratio": float(np.max(W / env)),
             "reference": "MultiAxisTracking",
         }

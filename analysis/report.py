@@ -213,7 +213,7 @@ def _f(x, fmt=".4g"):
     return "—" if x is None else format(x, fmt)
 
 
-def _md_tables(sc_cases, uc, paper_summary) -> str:
+def _md_tables(sc_cases, uc, paper_summary, usweep=None) -> str:
     L = ["# geosmc Lyapunov-rate analysis", ""]
     L += ["All rates in 1/s. *measured* = −max Re λ of the linearization at the identity; *certified* = largest α for "
           "which the Lyapunov equation of A + αI has a positive-definite solution (bisection); *bound (state)* = "
@@ -270,6 +270,13 @@ def _md_tables(sc_cases, uc, paper_summary) -> str:
           "k_bβ) with β = O(1)), so e is attractive but not Lyapunov-stable, and no estimate ‖x(t)‖ ≤ C‖x(0)‖e^{−αt} "
           "holds. Below ≈ 30× the floor the fixed-step error chatters (β jumps by π when z_x changes sign; floor ∝ h).",
           ""]
+    if usweep is not None:
+        L += ["### Unicycle gain sweep (empirical, straight line)", "",
+              "rows k_s = " + str(usweep["k_s"]) + ", columns λ = " + str(usweep["lambda"]) + ":", ""]
+        for ks, row in zip(usweep["k_s"], np.asarray(usweep["measured_rate"], float)):
+            L.append(f"- k_s = {ks}: " + ", ".join("n/a" if not np.isfinite(v) else f"{v:.3g}" for v in row))
+        L += ["", "The empirical local rate follows min{λ, k_s} closely (the value the spacecraft's local Lyapunov "
+              "function gives); Thm 4.2 itself provides no number to compare with.", ""]
     if paper_summary:
         L += ["### Paper scenario", "", paper_summary, ""]
     return "\n".join(L)
@@ -338,7 +345,7 @@ def write_report(out_dir, quick: bool = False, unicycle_result=None, progress: b
                  "notes": "W-rates and state-rates are kept apart: state rate = ½ W-rate (W quadratic near e)."},
     }
     (out / "report.json").write_text(json.dumps(report, indent=2))
-    md = _md_tables(sc_cases, uc, paper_summary)
+    md = _md_tables(sc_cases, uc, paper_summary, usweep)
     md += ("\n## Broken controller (gradient sign −1)\n\n"
            f"diag(1,2,3)·10, λ = 0.01, k_s = 0.02: measured {broken['measured_rate']:.4g}, bound "
            f"{broken['bound_state_rate']:.4g} → **{broken['verdict']}** (the check detects the break).\n")
