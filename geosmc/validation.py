@@ -18,25 +18,25 @@ def finite_array(name: str, value, shape: tuple | None = None) -> np.ndarray:
     return a
 
 
-def positive(name: str, value) -> float:
+def _finite_scalar(name: str, value) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
         raise ValueError(f"{name}: must be a real number, got {value!r}") from None
     if not math.isfinite(v):
         raise ValueError(f"{name}: must be finite, got {v}")
+    return v
+
+
+def positive(name: str, value) -> float:
+    v = _finite_scalar(name, value)
     if v <= 0.0:
         raise ValueError(f"{name}: must be > 0, got {v}")
     return v
 
 
 def nonnegative(name: str, value) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: must be a real number, got {value!r}") from None
-    if not math.isfinite(v):
-        raise ValueError(f"{name}: must be finite, got {v}")
+    v = _finite_scalar(name, value)
     if v < 0.0:
         raise ValueError(f"{name}: must be ≥ 0, got {v}")
     return v
