@@ -30,7 +30,7 @@ import generate  # noqa: E402
 
 MODELS = ["Spacecraft3RW", "SpacecraftSMC", "AttitudeReference", "Unicycle", "UnicycleSMC", "Lemniscate"]
 COMMON = os.path.join(HERE, "common")
-COMMON_HEADERS = ["fmi2_glue.h", "so3.h", "se2.h", "inertia_check.h"]
+COMMON_HEADERS = ["fmi2_glue.h", "so3.h", "se2.h", "spacecraft_inertia.h"]
 CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-fvisibility=hidden", "-fPIC", "-shared"]
 PLATFORM = "linux64"
 

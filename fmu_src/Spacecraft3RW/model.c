@@ -28,7 +28,7 @@
 #include <math.h>
 #include "fmi2_glue.h"
 #include "so3.h"
-#include "inertia_check.h"
+#include "spacecraft_inertia.h"
 
 #define K_Q 1.0
 /* aux layout */
@@ -54,14 +54,8 @@ void model_initialize(ModelInstance *M) {
     double *I = &M->aux[AUX_I], *Iinv = &M->aux[AUX_IINV], *Minv = &M->aux[AUX_MINV];
     double Mm[9], nq = 0.0, w[3];
     const double *Js = &M->r[VR_Js];
-    int i, j;
-    for (i = 0; i < 9; i++) I[i] = M->r[VR_J + i];
-    for (i = 0; i < 3; i++) I[4*i] += Js[i];
-    m3_inv(I, Iinv);
-    /* M = Jphi - Jphi I^{-1} Jphi */
-    for (i = 0; i < 3; i++)
-        for (j = 0; j < 3; j++)
-            Mm[3*i+j] = (i == j ? Js[i] : 0.0) - Js[i] * Iinv[3*i+j] * Js[j];
+    int i;
+    spacecraft_reduced_inertia(&M->r[VR_J], Js, I, Iinv, Mm);
     m3_inv(Mm, Minv);
     for (i = 0; i < 4; i++) nq += M->r[VR_q0 + i] * M->r[VR_q0 + i];
     nq = sqrt(nq);

@@ -21,7 +21,7 @@
 #include <math.h>
 #include "fmi2_glue.h"
 #include "so3.h"
-#include "inertia_check.h"
+#include "spacecraft_inertia.h"
 
 #define AUX_I    0
 #define AUX_IINV 9
@@ -39,14 +39,7 @@ int model_check_parameters(ModelInstance *M) {
 
 void model_initialize(ModelInstance *M) {
     double *I = &M->aux[AUX_I], *Iinv = &M->aux[AUX_IINV], *Mm = &M->aux[AUX_MM];
-    const double *Js = &M->r[VR_Js];
-    int i, j;
-    for (i = 0; i < 9; i++) I[i] = M->r[VR_J + i];
-    for (i = 0; i < 3; i++) I[4*i] += Js[i];
-    m3_inv(I, Iinv);
-    for (i = 0; i < 3; i++)
-        for (j = 0; j < 3; j++)
-            Mm[3*i+j] = (i == j ? Js[i] : 0.0) - Js[i] * Iinv[3*i+j] * Js[j];
+    spacecraft_reduced_inertia(&M->r[VR_J], &M->r[VR_Js], I, Iinv, Mm);
 }
 
 static int check_rotation(ModelInstance *M, const double *X, const char *name) {

@@ -108,3 +108,31 @@ class ReducedSystem:
     def r_dependent(self) -> bool:
         """Whether I, A, 𝕄 depend on r (constant-metric systems skip finite differences)."""
         return True
+
+
+class ConstantReducedSystem(ReducedSystem):
+    """A reduced system whose A (or 𝔸), A†, 𝕄 do not depend on r: set ``_A``, ``_A_dagger``, ``_M`` in __init__.
+    Christoffel symbols and the r-derivatives of A† vanish, so no finite differences are taken."""
+
+    _A = _A_dagger = _M = None
+
+    def A(self, r=None):
+        return self._A
+
+    def A_dagger(self, r=None):
+        return self._A_dagger
+
+    def M(self, r=None):
+        return self._M
+
+    def dM(self, r=None):
+        return np.zeros((self.shape_dim,) * 3)
+
+    def christoffel(self, r=None):
+        return np.zeros((self.shape_dim,) * 3)
+
+    def A_dagger_rate(self, r, rdot):
+        return np.zeros_like(self._A_dagger)
+
+    def r_dependent(self) -> bool:
+        return False

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..bundle import ReducedSystem
+from ..bundle import ConstantReducedSystem
 from ..lie import SO3
 from ..validation import positive_vector, spd_matrix
 
@@ -19,7 +19,7 @@ TAU_MAX_DEFAULT = 0.2  # N m
 PHI_DOT_MAX_DEFAULT = 6000.0 * 2.0 * np.pi / 60.0  # rad/s
 
 
-class Spacecraft(ReducedSystem):
+class Spacecraft(ConstantReducedSystem):
     group = SO3
     shape_dim = 3
     momentum_dim = 3
@@ -33,31 +33,12 @@ class Spacecraft(ReducedSystem):
         self.I_lock = self.J + self.Jphi
         self.I_inv = np.linalg.inv(self.I_lock)
         self._A = self.I_inv @ self.Jphi
-        self._A_inv = np.linalg.inv(self._A)  # = J_φ⁻¹ (J + J_φ)
+        self._A_dagger = np.linalg.inv(self._A)  # = J_φ⁻¹ (J + J_φ)
         self._M = self.Jphi - self.Jphi @ self.I_inv @ self.Jphi
         self._M = 0.5 * (self._M + self._M.T)
 
     def params(self) -> dict:
         return {"J": self.J.tolist(), "Js": self.Js.tolist()}
-
-    # model
-    def A(self, r=None):
-        return self._A
-
-    def A_dagger(self, r=None):
-        return self._A_inv
-
-    def M(self, r=None):
-        return self._M
-
-    def dM(self, r=None):
-        return np.zeros((3, 3, 3))
-
-    def christoffel(self, r=None):
-        return np.zeros((3, 3, 3))
-
-    def A_dagger_rate(self, r, rdot):
-        return np.zeros((3, 3))
 
     def momentum_velocity(self, r, p):
         return self.I_inv @ np.asarray(p, dtype=float)
@@ -83,8 +64,6 @@ class Spacecraft(ReducedSystem):
         Omega, phi_dot = np.asarray(Omega, float), np.asarray(phi_dot, float)
         return 0.5 * Omega @ self.J @ Omega + 0.5 * (Omega + phi_dot) @ self.Jphi @ (Omega + phi_dot)
 
-    def r_dependent(self):
-        return False
 
     def outputs(self, g, r, rdot, p) -> dict:
         """Plant outputs named as the Spacecraft3RW FMU's (R row-major, body → inertial)."""

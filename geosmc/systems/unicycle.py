@@ -8,14 +8,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..bundle import ReducedSystem
+from ..bundle import ConstantReducedSystem
 from ..lie import SE2
 from ..validation import positive
 
 TABLE1 = {"mu": 3.0, "J_R": 0.025, "J_sigma": 6e-5, "rho": 0.05, "d": 0.165}
 
 
-class Unicycle(ReducedSystem):
+class Unicycle(ConstantReducedSystem):
     group = SE2
     shape_dim = 2
     momentum_dim = 0
@@ -31,30 +31,12 @@ class Unicycle(ReducedSystem):
         self.d = positive("d", d)
         r, d = self.rho, self.d
         self._A = np.array([[-r / 2, -r / 2], [0.0, 0.0], [-r / (2 * d), r / (2 * d)]])
-        self._A_dag = np.array([[-1 / r, 0.0, -d / r], [-1 / r, 0.0, d / r]])
+        self._A_dagger = np.array([[-1 / r, 0.0, -d / r], [-1 / r, 0.0, d / r]])
         self.I_bar = np.diag([self.mu, self.mu, self.J_R])
         self._M = self.J_sigma * np.eye(2) + self._A.T @ self.I_bar @ self._A
 
     def params(self) -> dict:
         return {"mu": self.mu, "J_R": self.J_R, "J_sigma": self.J_sigma, "rho": self.rho, "d": self.d}
-
-    def A(self, r=None):
-        return self._A
-
-    def A_dagger(self, r=None):
-        return self._A_dag
-
-    def M(self, r=None):
-        return self._M
-
-    def dM(self, r=None):
-        return np.zeros((2, 2, 2))
-
-    def christoffel(self, r=None):
-        return np.zeros((2, 2, 2))
-
-    def A_dagger_rate(self, r, rdot):
-        return np.zeros((2, 3))
 
     def momentum_velocity(self, r, p):
         return np.zeros(3)
@@ -76,8 +58,6 @@ class Unicycle(ReducedSystem):
         sd = np.asarray(sigma_dot, float)
         return 0.5 * sd @ self._M @ sd
 
-    def r_dependent(self):
-        return False
 
     def outputs(self, g, r, rdot, p) -> dict:
         """Plant outputs named as the Unicycle FMU's."""

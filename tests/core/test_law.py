@@ -66,13 +66,11 @@ def test_christoffel_of_arm_metric():
         M, dM = arm.M(r), arm.dM_analytic(r)
         comp = np.einsum("ak,kcb->abc", M, Gan) + np.einsum("bk,kca->abc", M, Gan)
         assert np.allclose(comp, dM, atol=1e-12)
-    # a known case: the two-link arm's Γ¹₂₂ = −b sin r₂ · (M⁻¹)... checked through h = −b sin r₂:
+    # the textbook two-link arm: with h = −b sin r₂, the lowered symbols Γ_{1,22} = Γ_{1,12} = h, Γ_{2,11} = −h
     r = np.array([0.3, 0.9])
     hcor = -arm.b * np.sin(r[1])
-    C = np.array([[hcor * 0.0, hcor], [0.0, 0.0]])  # Coriolis: (M Γ)_{1,22} = h, (M Γ)_{1,12} = h, (M Γ)_{2,11} = −h
     MG = np.einsum("ak,kij->aij", arm.M(r), christoffel(np.linalg.inv(arm.M(r)), arm.dM_analytic(r)))
     assert abs(MG[0, 1, 1] - hcor) < 1e-12 and abs(MG[0, 0, 1] - hcor) < 1e-12 and abs(MG[1, 0, 0] + hcor) < 1e-12
-    del C
 
 
 def test_arm_testbed_lyapunov_identity_and_convergence():
@@ -154,9 +152,7 @@ def test_closed_loop_sliding_dynamics_and_non_invariance_of_G_SL(which):
     rdot0 = np.zeros(S.shape_dim)
     p = S.momentum([0.01, 0.02, -0.01], rdot0) if which == "spacecraft" else np.zeros(0)
     w = cl.law.evaluate(g, r, rdot0, p, ref)[1]["w"]
-    rdot = -w
-    if which == "spacecraft":  # keep the same body momentum; recompute w (it depends on p only) - already consistent
-        pass
+    rdot = -w  # w depends on (g_e, p, reference) only, so ς = ṙ + w = 0 at this ṙ
     tau, d = cl.law.evaluate(g, r, rdot, p, ref)
     assert np.linalg.norm(d["varsigma"]) < 1e-9 * max(1, np.linalg.norm(rdot))
     xi = S.body_velocity(r, rdot, p)

@@ -1,0 +1,38 @@
+/* Spacecraft inertia shared by the plant (Spacecraft3RW) and the controller (SpacecraftSMC):
+ * - check_inertia3: a 3x3 inertia (row-major) must be symmetric (1e-12 relative) and positive definite (Cholesky);
+ *   logs a message naming the parameter; returns 1 if the rule is broken.
+ * - spacecraft_reduced_inertia: I = J + J_phi, I^{-1}, and the reduced mass matrix M = J_phi - J_phi I^{-1} J_phi
+ *   (Section 5.1), J_phi = diag(Js). */
+#ifndef GEOSMC_SPACECRAFT_INERTIA_H
+#define GEOSMC_SPACECRAFT_INERTIA_H
+#include <math.h>
+#include "fmi2_glue.h"
+#include "so3.h"
+
+static int check_inertia3(ModelInstance *M, const double *J, const char *name) {
+    double Jmax = 0.0;
+    int i, j, bad = 0;
+    for (i = 0; i < 9; i++) if (fabs(J[i]) > Jmax) Jmax = fabs(J[i]);
+    for (i = 0; i < 3; i++)
+        for (j = i + 1; j < 3; j++)
+            if (fabs(J[3*i+j] - J[3*j+i]) > 1e-12 * Jmax) {
+                LOG_ERROR(M, "parameter %s must be symmetric: %s[%d,%d]=%g != %s[%d,%d]=%g", name, name, i+1, j+1,
+                          J[3*i+j], name, j+1, i+1, J[3*j+i]);
+                bad = 1;
+            }
+    if (!bad && !m3_is_spd_cholesky(J)) {
+        LOG_ERROR(M, "parameter %s must be positive definite (Cholesky factorization failed)", name);
+        bad = 1;
+    }
+    return bad;
+}
+static void spacecraft_reduced_inertia(const double *J, const double *Js, double *I, double *Iinv, double *Mm) {
+    int i, j;
+    for (i = 0; i < 9; i++) I[i] = J[i];
+    for (i = 0; i < 3; i++) I[4*i] += Js[i];
+    m3_inv(I, Iinv);
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++)
+            Mm[3*i+j] = (i == j ? Js[i] : 0.0) - Js[i] * Iinv[3*i+j] * Js[j];
+}
+#endif
