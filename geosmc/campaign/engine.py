@@ -28,23 +28,30 @@ def default_batch_size(samples: int, workers: int) -> int:
     return max(1, min(DEFAULT_MAX_BATCH, math.ceil(samples / (4 * max(1, workers)))))
 
 
-def _task(spec_data, seed, indices, fmu_dir):
+def _task(spec_data, seed, indices, fmu_dir, controllers=None):
+    from . import controllers as ctl
     from .running import fmu_loads, run_batch
 
     t0, c0 = time.perf_counter(), time.thread_time()
-    rows = run_batch(spec_data, seed, indices, fmu_dir)
+    if controllers:
+        rows = ctl.run_batch(spec_data, seed, indices, fmu_dir, controllers)
+    else:
+        rows = run_batch(spec_data, seed, indices, fmu_dir)
     return rows, {"wall_s": time.perf_counter() - t0, "cpu_s": time.thread_time() - c0, "runs": len(rows),
                   "host": socket.gethostname(),
-                  "pid": os.getpid(), "fmu_loads": fmu_loads()}
+                  "pid": os.getpid(), "fmu_loads": fmu_loads() + ctl.fmu_loads()}
 
 
 def run_campaign(spec, samples: int, out, *, seed: int = 0, workers: int | None = None,
                  scheduler: str | None = None, batch_size: int | None = None, resume: bool = False,
-                 fmu_dir=None, progress: bool = True, client=None, log=print) -> dict:
+                 fmu_dir=None, progress: bool = True, client=None, log=print, controllers=None) -> dict:
     """Run (or finish, with ``resume``) a campaign of ``samples`` runs of ``spec`` into the folder ``out``.
 
     Returns {"folder", "ran", "skipped", "wall_s", "runs_per_s", "workers", "dashboard", "batch_size"}.
     ``client``: an existing ``distributed.Client`` to use (then ``workers``/``scheduler`` are ignored).
+    ``controllers``: names (or "a,b,c") as ``geosmc compare`` spells them: every sample runs with each, one row per
+    (sample, controller) with a ``controller`` column (geosmc.campaign.controllers); None: the spec's own
+    controller, rows without that column (as before). ``ran``/``skipped`` count samples.
     """
     from ..spec.run import default_fmu_dir
 
@@ -65,6 +72,12 @@ def run_campaign(spec, samples: int, out, *, seed: int = 0, workers: int | None 
     batch_size = batch_size or default_batch_size(samples, workers)
     manifest = {"spec": spec.to_dict(), "seed": int(seed), "samples": int(samples), "batch_size": int(batch_size),
                 "geosmc_version": __version__, "fmu_dir": fmu_dir}
+    if controllers is not None:
+        from . import controllers as ctl
+
+        controllers = ctl.resolve(spec.kind, controllers, spec["controller"]["kind"])
+        manifest.update(controllers=controllers, gain_rule=ctl.GAIN_RULE,
+                        gains=ctl.nominal_gains(spec.data, controllers))
     folder = CampaignFolder(out, manifest, resume=resume)
     if not resume:  # the resolved spec, which the re-run commands of the report name
         write_atomic(folder.out / "spec.toml", spec.to_toml())
@@ -87,10 +100,13 @@ def run_campaign(spec, samples: int, out, *, seed: int = 0, workers: int | None 
         n_workers = len(client.scheduler_info().get("workers", {}))
         dash = _dashboard(client)
         if log:
-            log(f"campaign {spec.name}: {samples} runs ({skipped} already done), batches of {batch_size}, "
+            log(f"campaign {spec.name}: {samples} runs ({skipped} already done)"
+                + (f" × {len(controllers)} controllers ({', '.join(controllers)})" if controllers else "")
+                + f", batches of {batch_size}, "
                 f"{n_workers} worker(s) at {client.scheduler.address}; dashboard: {dash}")
         t0 = time.perf_counter()
-        ran = _drive(client, spec.data, seed, samples, batch_size, todo, fmu_dir, folder, progress, skipped)
+        ran = _drive(client, spec.data, seed, samples, batch_size, todo, fmu_dir, folder, progress, skipped,
+                     controllers)
         wall = time.perf_counter() - t0
     finally:
         if own is not None:
@@ -115,7 +131,8 @@ def _dashboard(client) -> str:
     return link or "(none: install bokeh for the Dask dashboard)"
 
 
-def _drive(client, spec_data, seed, samples, batch_size, todo, fmu_dir, folder, progress, skipped) -> int:
+def _drive(client, spec_data, seed, samples, batch_size, todo, fmu_dir, folder, progress, skipped,
+           controllers=None) -> int:
     from distributed import as_completed
 
     bar = None
@@ -125,8 +142,8 @@ def _drive(client, spec_data, seed, samples, batch_size, todo, fmu_dir, folder, 
         bar = tqdm(total=samples, initial=skipped, unit="run", dynamic_ncols=True, smoothing=0.1)
     futures = {}
     for b in todo:
-        f = client.submit(_task, spec_data, seed, _indices(b, batch_size, samples), fmu_dir, pure=False,
-                          retries=0)
+        f = client.submit(_task, spec_data, seed, _indices(b, batch_size, samples), fmu_dir, controllers,
+                          pure=False, retries=0)
         futures[f] = (b, None)
     parts: dict = {}  # batch -> {index: row} of a batch split into single runs
     ran = 0
@@ -139,27 +156,29 @@ def _drive(client, spec_data, seed, samples, batch_size, todo, fmu_dir, folder, 
             if single is None:  # the batch as a whole failed: one task per run, to find the run that failed
                 parts[b] = {}
                 for i in _indices(b, batch_size, samples):
-                    g = client.submit(_task, spec_data, seed, [i], fmu_dir, pure=False, retries=0)
+                    g = client.submit(_task, spec_data, seed, [i], fmu_dir, controllers, pure=False, retries=0)
                     futures[g] = (b, i)
                     ac.add(g)
                 continue
-            rows, info = [_failed_row(spec_data, seed, single, exc)], {"wall_s": float("nan"), "runs": 1}
+            rows = [_failed_row(spec_data, seed, single, exc, c) for c in (controllers or [None])]
+            info = {"wall_s": float("nan"), "runs": len(rows)}
         f.release()
-        ran += len(rows)
+        n_samples = len({r["sample"] for r in rows})
+        ran += n_samples
         if bar:
-            bar.update(len(rows))
+            bar.update(n_samples)
         if single is None:
             folder.write_batch(b, rows, info)
             continue
-        parts[b].update({r["sample"]: r for r in rows})
-        if len(parts[b]) == len(_indices(b, batch_size, samples)):
+        parts[b].update({(r["sample"], r.get("controller")): r for r in rows})
+        if len(parts[b]) == len(_indices(b, batch_size, samples)) * len(controllers or [None]):
             folder.write_batch(b, list(parts.pop(b).values()), {"split": True, **info})
     if bar:
         bar.close()
     return ran
 
 
-def _failed_row(spec_data, seed, i, exc) -> dict:
+def _failed_row(spec_data, seed, i, exc, controller=None) -> dict:
     """The row of a run whose task died (no metrics; the sampled inputs are recomputed here, they are cheap)."""
     import math as m
 
@@ -172,4 +191,9 @@ def _failed_row(spec_data, seed, i, exc) -> dict:
     row.update(converged=False, failed=True,
                failure=" ".join(f"worker failed: {type(exc).__name__}: {exc}".split())[:2000],
                overrides="\n".join(s.overrides))
-    return ordered(row, spec_data["system"]["kind"], s)
+    row = ordered(row, spec_data["system"]["kind"], s)
+    if controller is None:
+        return row
+    from .controllers import with_controller
+
+    return with_controller(row, controller, spec_data, s)

@@ -32,7 +32,7 @@ class CampaignFolder:
             if not has_manifest:
                 raise OutputError(f"{self.out}: --resume needs a campaign folder ({MANIFEST} not found)")
             old = json.loads((self.out / MANIFEST).read_text())
-            for k in ("spec", "seed", "samples", "batch_size"):
+            for k in ("spec", "seed", "samples", "batch_size", "controllers"):
                 if old.get(k) != manifest.get(k):
                     raise OutputError(f"{self.out}: --resume of a different campaign ({k} differs: folder has "
                                       f"{_short(old.get(k))}, this run {_short(manifest.get(k))})")

@@ -78,8 +78,12 @@ def run_fmu(sc: Scenario, law, t_end: float, fmu_dir=DEFAULT_FMU_DIR) -> dict:
     if sc.kind == "spacecraft":
         plant = "Spacecraft3RW"
         S = sc.system
-        Om0 = S.body_velocity(None, x0.rdot0, x0.p0)
-        ppar = {"J": S.J.reshape(9), "Js": list(S.Js), "q0": list(SO3.to_quaternion(x0.g0)), "Omega0": list(Om0),
+        # the spec's own q0 and Ω₀ when it has them (what geosmc simulate and a campaign pass the plant FMU; the
+        # round trip through R₀ and the momentum moves them by an ulp)
+        ini = sc.spec.get("initial", {}) if isinstance(sc.spec, dict) else {}
+        q0 = list(ini["q0"]) if "q0" in ini else list(SO3.to_quaternion(x0.g0))
+        Om0 = list(ini["Omega0"]) if "Omega0" in ini else list(S.body_velocity(None, x0.rdot0, x0.p0))
+        ppar = {"J": S.J.reshape(9), "Js": list(S.Js), "q0": q0, "Omega0": Om0,
                 "phi_dot0": list(x0.rdot0), "tau_max": sc.tau_max, "phi_dot_max": sc.phi_dot_max, "h_int": sc.h_int}
         conns = [(f"{ref}.{v}", f"{ctl}.{v}") for v in ("R_d", "Omega_d", "Omega_d_dot")]
         conns += [(f"{plant}.{v}", f"{ctl}.{v}") for v in ("R", "Omega", "phi_dot")]
