@@ -357,12 +357,33 @@ def cmd_campaign(args) -> int:
                        f"(built-in campaigns: spacecraft_almost_global, spacecraft_robust, unicycle_grid)")
     if spec["run"]["backend"] != "fmu":
         raise CLIError("run.backend: campaigns run on the FMU backend (--set run.backend=fmu)")
+    controllers = None
+    if args.controllers is not None:
+        from .campaign.controllers import BASELINE_FMUS, resolve
+
+        try:
+            controllers = resolve(spec.kind, args.controllers, spec["controller"]["kind"])
+        except ValueError as exc:
+            raise CLIError(str(exc)) from None
     fmu_dir = _fmu_dir(args)
-    _check_fmus(fmu_dir, FMU_NAMES[spec.kind])
+    _check_fmus(fmu_dir, FMU_NAMES[spec.kind] + tuple(BASELINE_FMUS[c] for c in controllers or ()
+                                                      if c in BASELINE_FMUS))
     res = run_campaign(spec, args.samples, args.out, seed=args.seed, workers=args.workers,
                        scheduler=args.scheduler, batch_size=args.batch_size, resume=args.resume, fmu_dir=fmu_dir,
-                       progress=args.progress)
+                       progress=args.progress, controllers=controllers)
     s = write_report(args.out)
+    if controllers:
+        print(f"{res['ran']} samples × {len(controllers)} controllers in {res['wall_s']:.1f} s on {res['workers']} "
+              f"worker(s), {res['skipped']} samples resumed")
+        for c in controllers:
+            b = s["by_controller"][c]
+            lo, hi = b["converged_ci95_wilson"]
+            t3 = b["metrics"]["t_settle_1e-3"]
+            print(f"  {c}: converged {b['converged']}/{b['runs']} (95 % CI [{lo:.4f}, {hi:.4f}]), failed "
+                  f"{b['failed']}, settling to 1e-3 median {t3.get('p50', float('nan')):.4g} s")
+        print(f"results: {Path(args.out) / 'runs'} (Parquet), {Path(args.out) / 'summary.json'}, "
+              f"{Path(args.out) / 'campaign.html'}")
+        return 0
     lo, hi = s["converged_ci95_wilson"]
     print(f"{res['ran']} runs in {res['wall_s']:.1f} s ({res['runs_per_s']:.2f} runs/s on {res['workers']} "
           f"worker(s)), {res['skipped']} resumed; converged {s['converged']}/{s['runs']} = "
@@ -397,6 +418,11 @@ def _campaign_parser(sub, fmt, spec_args) -> None:
                    help="runs per Dask task (default: min(25, ceil(N / (4 W))))")
     c.add_argument("--resume", action="store_true", help="finish an interrupted campaign in DIR")
     c.add_argument("--fmu-dir", default=None, metavar="DIR", help="folder with the FMUs (same path on every worker)")
+    c.add_argument("--controllers", default=None, metavar="A,B,C",
+                   help="run every sample with each of these controllers (names as `geosmc compare` spells them, "
+                        "e.g. geometric_smc,mrp_pd,quaternion_smc or geometric_smc,kanayama,samson; geometric = "
+                        "geometric_smc; baseline gains by compare's rate rule); rows gain a controller column. "
+                        "Default: the spec's own controller")
     c.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
     spec_args(c)
     c.set_defaults(func=cmd_campaign)

@@ -49,8 +49,13 @@ def _stats(x) -> dict:
             "max": float(q[4]), "mean": float(np.mean(x))}
 
 
-def rerun_command(spec_toml: str, overrides: str, index: int) -> str:
+def rerun_command(spec_toml: str, overrides: str, index: int, controller: str | None = None) -> str:
+    """The command that re-runs one row: ``geosmc simulate`` for the spec's own controller, ``geosmc compare
+    --backend fmu --controllers NAME`` for a baseline (the same gains rule and FMU; compare runs the nominal plant)."""
     sets = " ".join(f"--set '{o}'" for o in overrides.split("\n") if o)
+    if controller and controller != "geometric_smc":
+        return (f"geosmc compare {spec_toml} --backend fmu --controllers {controller} --out rerun-{index}-{controller} "
+                f"{sets}").strip()
     return f"geosmc simulate {spec_toml} --out rerun-{index} {sets}".strip()
 
 
@@ -60,7 +65,8 @@ def _case(cols, j, spec_toml, input_names) -> dict:
         c[k] = _py(cols[k][j])
     for k in ("converged", "failed", "failure", "final_pose_error", "t_settle_1e-3", "t_settle_1e-6", "peak_tau"):
         c[k] = _py(cols[k][j])
-    c["rerun"] = rerun_command(spec_toml, str(cols["overrides"][j]), c["sample"])
+    ctl = str(cols["controller"][j]) if "controller" in cols else None
+    c["rerun"] = rerun_command(spec_toml, str(cols["overrides"][j]), c["sample"], ctl)
     return c
 
 
@@ -89,13 +95,18 @@ def _bins(x, edges, cols, mask_all) -> list:
 def summarize(out) -> dict:
     out = Path(out)
     manifest = json.loads((out / "campaign.json").read_text())
-    cols = read_runs(out)
+    return summarize_rows(manifest, read_runs(out), out)
+
+
+def summarize_rows(manifest: dict, cols: dict, out) -> dict:
+    """The summary of the rows ``cols`` (one controller's) of the campaign in folder ``out``."""
+    out = Path(out)
     kind = manifest["spec"]["system"]["kind"]
     spec_toml = str(out / "spec.toml")
     n = len(cols.get("sample", []))
     metric = {"final_pose_error", "final_xi_e", "t_settle_1e-3", "t_settle_1e-6", "peak_tau", "peak_wheel_speed",
               "tau_sq_integral", "saturation_time", "final_angle", "wheel_limit_time", "final_distance",
-              "converged", "failed", "failure", "overrides", "sample"}
+              "converged", "failed", "failure", "overrides", "sample", "controller", "gains"}
     input_names = [k for k in cols if k not in metric]
     conv = cols["converged"].astype(bool) if n else np.zeros(0, bool)
     failed = cols["failed"].astype(bool) if n else np.zeros(0, bool)
@@ -243,8 +254,13 @@ def _fmt(v) -> str:
 
 
 def write_report(out) -> dict:
-    """Write DIR/summary.json and DIR/campaign.html (atomically) and return the summary."""
+    """Write DIR/summary.json and DIR/campaign.html (atomically) and return the summary (a campaign over several
+    controllers: geosmc.campaign.report_controllers)."""
     out = Path(out)
+    if "controllers" in json.loads((out / "campaign.json").read_text()):
+        from .report_controllers import write_report as write_controllers
+
+        return write_controllers(out)
     s = summarize(out)
     figs = figures(out, s)
     write_atomic(out / "summary.json", json.dumps(s, indent=2, ensure_ascii=False))

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 STREAMS = {"attitude": 0, "Omega0": 1, "J": 2, "gains": 3, "position": 4, "theta0": 5, "plant": 6, "noise": 7}
+STREAMS.update({"tau_dist": 8, "tau_dist_amp": 9, "friction_coulomb": 10})  # the spacecraft's disturbance magnitudes
 SPACECRAFT_GAINS = ("lambda", "k_s")
 UNICYCLE_GAINS = ("lambda", "k_s", "k_b", "k_1", "k_2")
 
@@ -139,6 +140,22 @@ def _spacecraft(data, camp, seed, index, s: Sample) -> None:
     Re = reference_R0(data).T @ R0
     s.inputs["initial_angle"] = float(np.linalg.norm(SO3.log(Re)))
     s.inputs["initial_rate"] = float(np.linalg.norm(data["initial"]["Omega0"]))
+    _disturbances(camp, seed, index, s)
+
+
+def _disturbances(camp, seed, index, s: Sample) -> None:
+    """The sampled disturbance magnitudes (geosmc.spec.campaign: tau_dist_max, tau_dist_amp_max, friction_coulomb),
+    each from its own stream; nothing is drawn or recorded for a quantity that is not sampled."""
+    if camp.get("tau_dist_max", 0.0) > 0:  # constant body torque uniform in the ball of radius tau_dist_max, N m
+        _set(s, "plant", "tau_dist", uniform_ball(rng(seed, index, "tau_dist"), camp["tau_dist_max"]).tolist(),
+             column="tau_dist")
+    if camp.get("tau_dist_amp_max", 0.0) > 0:  # harmonic amplitude per axis uniform in [0, max], N m
+        a = rng(seed, index, "tau_dist_amp").uniform(0.0, camp["tau_dist_amp_max"], 3)
+        _set(s, "plant", "tau_dist_amp", a.tolist(), column="tau_dist_amp")
+    if camp.get("friction_coulomb"):  # each wheel's Coulomb friction uniform in [lo, hi], N m
+        lo, hi = camp["friction_coulomb"]
+        u = rng(seed, index, "friction_coulomb").uniform(0.0, 1.0, 3)
+        _set(s, "plant", "friction_coulomb", [float(lo + (hi - lo) * x) for x in u], column="friction_coulomb")
 
 
 class _View:

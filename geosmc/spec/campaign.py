@@ -13,6 +13,16 @@ Spacecraft:
 - ``J_dispersion`` (relative, [0, 1)): the plant's J → D J D with D = diag(√(1 + uᵢ)), uᵢ ~ U[−x, x] (diagonal
   entries ± x, SPD kept); the controller keeps the nominal J (``controller.J``): a model mismatch
 - ``lambda``, ``k_s`` (ranges, 1/s, > 0)
+- disturbance magnitudes (each on its own random stream; a sampled value replaces the ``[plant]`` key of the same
+  quantity, and its components are the row's input columns ``tau_dist_*``, ``tau_dist_amp_*``,
+  ``friction_coulomb_*``):
+
+  - ``tau_dist_max`` (N m, ≥ 0; 0 = ``plant.tau_dist``): the constant body torque ``plant.tau_dist`` uniform in the
+    ball of that radius
+  - ``tau_dist_amp_max`` (N m, ≥ 0; 0 = ``plant.tau_dist_amp``): the harmonic amplitude of each axis uniform in
+    [0, max] (``plant.tau_dist_amp``; the frequencies stay ``plant.tau_dist_freq``, which must not be all 0)
+  - ``friction_coulomb`` (range, N m, ≥ 0; ``[]`` = ``plant.friction_coulomb``): each wheel's Coulomb bearing
+    friction uniform in [lo, hi], independently
 
 Unicycle:
 
@@ -70,6 +80,9 @@ SPACECRAFT = {
     "J_dispersion": (_DISPERSION, 0.0),
     "lambda": (value_range(positive()), []),
     "k_s": (value_range(positive()), []),
+    "tau_dist_max": (nonnegative(), 0.0),
+    "tau_dist_amp_max": (nonnegative(), 0.0),
+    "friction_coulomb": (value_range(nonnegative()), []),
     **_COMMON,
 }
 UNICYCLE = {
@@ -90,11 +103,16 @@ UNICYCLE = {
 SCHEMAS = {"spacecraft": SPACECRAFT, "unicycle": UNICYCLE}
 
 
-def validate(kind: str, given: dict) -> dict:
-    """The resolved [campaign] table of a ``kind`` spec ({} when none is given)."""
+def validate(kind: str, given: dict, plant: dict | None = None) -> dict:
+    """The resolved [campaign] table of a ``kind`` spec ({} when none is given); ``plant``: the resolved [plant]
+    table (the sampled disturbance amplitudes need its frequencies)."""
     if not given:
         return {}
     out = check_table("campaign", given, SCHEMAS[kind], context=f" for system.kind = {kind!r}")
+    if kind == "spacecraft" and out["tau_dist_amp_max"] > 0 and plant is not None \
+            and not any(plant.get("tau_dist_freq", [])):
+        raise SpecError("campaign.tau_dist_amp_max: samples amplitudes of ampᵢ sin(freqᵢ t), but every "
+                        "plant.tau_dist_freq is 0 (set plant.tau_dist_freq, rad/s)")
     if kind == "unicycle":  # keys of another region are errors when they say something (a resolved spec has all)
         region = out["region"]
         for k in ("x0", "y0"):

@@ -203,7 +203,7 @@ def resolve(name: str, source: str, doc: dict, overrides: list, *, prior=()) -> 
         raise SpecError(f"system.kind: must be one of 'spacecraft', 'unicycle', got {kind!r}")
     data = systems[kind].validate(doc)
     data["system"] = {"kind": kind}
-    data["campaign"] = campaign.validate(kind, doc["campaign"])
+    data["campaign"] = campaign.validate(kind, doc["campaign"], data["plant"])
     data = {t: data[t] for t in TABLES}
     return Spec(name=name, source=source, data=data, overrides=list(prior) + list(overrides))
 
