@@ -88,8 +88,9 @@ def _key(d: dict) -> str:
 
 
 def baseline(data: dict, name: str) -> dict:
-    """{"fmu": model, "parameters": {FMU parameter: value}, "gains": compare's gains dict} of baseline ``name``
-    for the run tables ``data`` (cached per process on the inputs of the rule)."""
+    """{"fmu": model, "parameters": {FMU parameter: value}, "gains": compare's gains dict} of controller ``name``
+    (a baseline, or geometric_smc for its gains) on the run tables ``data`` (cached per process on the inputs of the
+    rule)."""
     cache = getattr(_local, "gains", None)
     if cache is None:
         cache = _local.gains = {}
@@ -107,10 +108,8 @@ def baseline(data: dict, name: str) -> dict:
 
 
 def gains_of(data: dict, name: str) -> dict:
-    """The gains of controller ``name`` on the run tables ``data`` (compare's gains dict; the geometric law's are
-    the spec's ``[controller]`` table)."""
-    if name == "geometric_smc":
-        return {k: v for k, v in data["controller"].items() if k != "kind"}
+    """The gains of controller ``name`` on the run tables ``data`` (geosmc.compare.scenario.gains_dict, the geometric
+    law's included)."""
     return baseline(data, name)["gains"]
 
 
