@@ -10,9 +10,11 @@ and ``campaign.html`` with, per controller,
   the worst runs with their re-run commands);
 
 and a paired comparison: the runs of one sample share every sampled input, so per sample which controller settles
-first (to 1e-3 and to 1e-6; a run that does not settle is last) and which uses the least ∫‖τ‖²dt and peak ‖τ‖, and
-for each pair of controllers the fraction of samples where one beats the other and the median of the per-sample
-difference (settling time) or ratio (∫‖τ‖²dt).
+first (to 1e-3 and to 1e-6; a run that does not settle, or failed, is last) and which uses the least ∫‖τ‖²dt and
+peak ‖τ‖ (``first``: samples with a unique best; ``ties``; ``none``: no controller has a value), and for each pair
+of controllers the number of samples where one beats the other, ``equal`` (both values, equal), ``neither`` (no
+value for both) and the median of the per-sample difference (settling time) or ratio (the others) where both have
+a value.
 """
 from __future__ import annotations
 
@@ -94,9 +96,10 @@ def paired(cols: dict, controllers) -> dict:
         pairs = {}
         for (a, ca), (b, cb) in itertools.combinations(enumerate(controllers), 2):
             both = np.isfinite(v[:, a]) & np.isfinite(v[:, b])
+            neither = ~np.isfinite(v[:, a]) & ~np.isfinite(v[:, b])
             p = {"n": int(samples.size), f"{ca}_better": int(np.sum(w[:, a] < w[:, b])),
-                 f"{cb}_better": int(np.sum(w[:, b] < w[:, a])), "equal": int(np.sum(w[:, a] == w[:, b])),
-                 "both_finite": int(np.sum(both))}
+                 f"{cb}_better": int(np.sum(w[:, b] < w[:, a])), "equal": int(np.sum(both & (v[:, a] == v[:, b]))),
+                 "neither": int(np.sum(neither)), "both_finite": int(np.sum(both))}
             if np.any(both):
                 if metric.startswith("t_settle"):
                     p[f"median_{ca}_minus_{cb}"] = float(np.median(v[both, a] - v[both, b]))
@@ -170,8 +173,13 @@ def figures(out, s) -> dict:
                       flierprops={"markersize": 2})
             a.set_xticks(range(1, len(controllers) + 1), controllers, fontsize=7)
             allv = np.concatenate(pos)
-            if np.all(allv > 0) and allv.max() / allv.min() > 100:
+            if np.all(allv > 0) and allv.max() / allv.min() > 10:
                 a.set_yscale("log")
+        else:
+            a.text(0.5, 0.5, "no finite value\n(no run settled)" if m.startswith("t_settle") else "no finite value",
+                   ha="center", va="center", transform=a.transAxes)
+            a.set_xticks([])
+            a.set_yticks([])
         a.set_title(labels[m], fontsize=8)
     for a in axes[len(names):]:
         a.set_visible(False)
