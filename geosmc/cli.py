@@ -379,8 +379,9 @@ def cmd_campaign(args) -> int:
             b = s["by_controller"][c]
             lo, hi = b["converged_ci95_wilson"]
             t3 = b["metrics"]["t_settle_1e-3"]
+            med = f", median {t3['p50']:.4g} s" if t3["n"] else ""
             print(f"  {c}: converged {b['converged']}/{b['runs']} (95 % CI [{lo:.4f}, {hi:.4f}]), failed "
-                  f"{b['failed']}, settling to 1e-3 median {t3.get('p50', float('nan')):.4g} s")
+                  f"{b['failed']}; settled to 1e-3 in {t3['n']} runs{med}")
         print(f"results: {Path(args.out) / 'runs'} (Parquet), {Path(args.out) / 'summary.json'}, "
               f"{Path(args.out) / 'campaign.html'}")
         return 0
