@@ -274,3 +274,30 @@ def test_disturbance_keys_errors_name_the_key(overrides, message):
     assert str(exc.value).startswith(message), str(exc.value)
     with pytest.raises(SpecError, match="campaign.tau_dist_max: unknown key"):
         load_spec("unicycle_grid", ["campaign.tau_dist_max=1e-4"])
+
+
+def test_a_failing_run_is_a_failed_row_for_every_controller_and_the_next_runs_reproduce(fmu_dir):
+    """Initial rates beyond Spacecraft3RW's range of Omega0: those samples' runs fail for every controller (the
+    plant FMU refuses to initialize) and are rows; the other samples' rows equal those of a loop that never met a
+    failure (a baseline's co-simulation in the error state is loaded again, not reused)."""
+    from fmpy import read_model_description
+
+    from geosmc.campaign.engine import _failed_row
+
+    md = read_model_description(str(fmu_dir / "Spacecraft3RW.fmu"))
+    om_max = max(float(v.max) for v in md.modelVariables if v.name.startswith("Omega0["))
+    spec = load_spec("spacecraft_almost_global", ["run.t_end=1e-6", "run.h=1e-7", "run.h_int=1e-7",
+                                                  f"campaign.Omega0_max={1.3 * om_max!r}"])
+    names = ["geometric_smc", "mrp_pd", "quaternion_smc"]
+    rows = ctl.run_batch(spec.data, 1, range(12), str(fmu_dir), names)
+    beyond = [max(abs(sample(spec.data, 1, i).inputs[f"Omega0_{j}"]) for j in range(3)) > om_max for i in range(12)]
+    assert 0 < sum(beyond) < 12
+    for r in rows:
+        assert r["failed"] == beyond[r["sample"]], r["sample"]
+        assert ("Omega0" in r["failure"]) == r["failed"]
+    good = [i for i in range(12) if not beyond[i]]
+    fresh = ctl.run_batch(spec.data, 1, good, str(fmu_dir), names)
+    assert [r for r in rows if not r["failed"]] == fresh
+    # a run whose worker died has the same columns (the engine's row for it)
+    dead = _failed_row(spec.data, 1, 0, RuntimeError("worker died"), "mrp_pd")
+    assert list(dead) == list(rows[1]) and dead["controller"] == "mrp_pd" and dead["failed"]
