@@ -11,10 +11,10 @@ and ``campaign.html`` with, per controller,
 
 and a paired comparison: the runs of one sample share every sampled input, so per sample which controller settles
 first (to 1e-3 and to 1e-6; a run that does not settle, or failed, is last), which uses the least ∫‖τ‖²dt and
-peak ‖τ‖ and which ends with the least error (``first``: samples with a unique best; ``ties``; ``none``: no controller has a value), and for each pair
-of controllers the number of samples where one beats the other, ``equal`` (both values, equal), ``neither`` (no
-value for both) and the median of the per-sample difference (settling time) or ratio (the others) where both have
-a value.
+peak ‖τ‖ and which ends with the least error (``first``: samples with a unique best; ``ties``; ``none``: no
+controller has a value), and for each pair of controllers the number of samples where one beats the other,
+``equal`` (both values, equal), ``neither`` (no value for both) and the median of the per-sample difference
+(settling time) or ratio (the others) where both have a value.
 """
 from __future__ import annotations
 
@@ -40,7 +40,8 @@ METRICS = {  # column -> label (SI units)
     "final_pose_error": "final ‖I − g_e‖_F",
     "final_xi_e": "final ‖ξ_e‖",
 }
-EXTRA = {"spacecraft": {"final_angle": "final error angle (rad)", "wheel_limit_time": "time at the wheel-speed limit (s)"},
+EXTRA = {"spacecraft": {"final_angle": "final error angle (rad)",
+                        "wheel_limit_time": "time at the wheel-speed limit (s)"},
          "unicycle": {"final_distance": "final distance to the reference (m)"}}
 PAIRED = (("t_settle_1e-3", "settles first to 1e-3"), ("t_settle_1e-6", "settles first to 1e-6"),
           ("tau_sq_integral", "least ∫‖τ‖²dt"), ("peak_tau", "least peak ‖τ‖"),

@@ -226,7 +226,8 @@ def test_sampled_disturbances_follow_their_measures_and_keep_the_other_streams()
     assert r.max() <= 2e-4 and abs(np.mean(r <= 1e-4) - 1 / 8) < 4 * math.sqrt(1 / 8 * 7 / 8 / n)  # ball volume
     assert np.max(np.abs(d.mean(axis=0))) < 4 * 2e-4 / math.sqrt(5 * n)  # isotropic: each component has var r²/5
     assert a.min() >= 0 and a.max() <= 3e-4 and np.allclose(a.mean(axis=0), 1.5e-4, atol=4 * 3e-4 / math.sqrt(12 * n))
-    assert f.min() >= 1e-4 and f.max() <= 6e-4 and np.allclose(f.mean(axis=0), 3.5e-4, atol=4 * 5e-4 / math.sqrt(12 * n))
+    assert f.min() >= 1e-4 and f.max() <= 6e-4
+    assert np.allclose(f.mean(axis=0), 3.5e-4, atol=4 * 5e-4 / math.sqrt(12 * n))  # U[lo, hi]: sd (hi − lo)/√12
     assert abs(np.corrcoef(f[:, 0], f[:, 1])[0, 1]) < 4 / math.sqrt(n)  # the wheels independently
     for j in range(3):  # recorded as input columns
         assert [s.inputs[f"tau_dist_{j}"] for s in S[:5]] == list(d[:5, j])
