@@ -1,7 +1,10 @@
 """The FMU backend of compare: every controller as its controller FMU (SpacecraftSMC, SpacecraftMRPFeedback,
 SpacecraftQuaternionSMC; UnicycleSMC, UnicycleKanayama, UnicycleSamson) co-simulated by geosmc.cosim with the plant
 FMU (Spacecraft3RW / Unicycle) and the reference FMU (AttitudeReference / Lemniscate), recorded at every
-communication step so that the metrics see every held torque."""
+communication step so that the metrics see every held torque. In the robust case the spacecraft's loop is the one
+``geosmc simulate`` runs (geosmc.cosim.scenarios.spacecraft_connections / spacecraft_robustness_parameters): the
+plant's environment parameters, the AttitudeSensor FMU between plant and controller when sensor noise is on, the
+controller FMU's J its model (controller.J), for every controller FMU alike."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -18,7 +21,7 @@ def controller_fmu(law, sc: Scenario) -> tuple[str, dict]:
     from ..baselines import KanayamaTracking, MRPFeedback, QuaternionSlidingMode, SamsonTracking
     from ..control import SlidingModeTracking
 
-    S = sc.system
+    S = law.system  # the controller's model of the plant (= sc.system)
     if sc.kind == "spacecraft":
         base = {"J": S.J.reshape(9), "Js": list(S.Js), "tau_max": law.gains.tau_max}
         if isinstance(law, SlidingModeTracking):
@@ -75,16 +78,27 @@ def run_fmu(sc: Scenario, law, t_end: float, fmu_dir=DEFAULT_FMU_DIR) -> dict:
     ref, rpar = _reference_fmu(sc)
     fmu_dir = Path(fmu_dir)
     x0 = sc.x0
+    inputs = sc.inputs
+    extra = {}
+    instances = [ref, ctl]
     if sc.kind == "spacecraft":
+        from ..cosim.scenarios import spacecraft_connections, spacecraft_robustness_parameters
+
         plant = "Spacecraft3RW"
-        S = sc.system
+        S = sc.system if sc.plant is None else sc.plant  # the true plant
         Om0 = S.body_velocity(None, x0.rdot0, x0.p0)
         ppar = {"J": S.J.reshape(9), "Js": list(S.Js), "q0": list(SO3.to_quaternion(x0.g0)), "Omega0": list(Om0),
                 "phi_dot0": list(x0.rdot0), "tau_max": sc.tau_max, "phi_dot_max": sc.phi_dot_max, "h_int": sc.h_int}
-        conns = [(f"{ref}.{v}", f"{ctl}.{v}") for v in ("R_d", "Omega_d", "Omega_d_dot")]
-        conns += [(f"{plant}.{v}", f"{ctl}.{v}") for v in ("R", "Omega", "phi_dot")]
+        sensor = inputs.get("sensor")
+        conns = spacecraft_connections(ctl, sensor is not None)
+        extra = spacecraft_robustness_parameters(inputs.get("environment"), sensor, sc.h)
+        if sensor is not None:
+            instances.append("AttitudeSensor")
     else:
         plant = "Unicycle"
+        if inputs:
+            raise ValueError(f"fmu backend: the unicycle's robustness inputs ({', '.join(inputs)}) are not wired "
+                             "into the FMU loop")
         if np.any(x0.rdot0) or np.any(x0.r0):
             raise ValueError("fmu backend: the Unicycle FMU starts at sigma = sigma_dot = 0")
         if sc.tau_max > 0:
@@ -94,11 +108,13 @@ def run_fmu(sc: Scenario, law, t_end: float, fmu_dir=DEFAULT_FMU_DIR) -> dict:
         conns = [(f"{ref}.{v}", f"{ctl}.{v}")
                  for v in ("x_d", "y_d", "theta_d", "nu_d", "omega_d", "nu_d_dot", "omega_d_dot")]
         conns += [(f"{plant}.{v}", f"{ctl}.{v}") for v in ("x", "y", "theta", "sigma_dot")]
-    conns += [(f"{ctl}.tau", f"{plant}.tau")]
+        conns += [(f"{ctl}.tau", f"{plant}.tau")]
+    instances.insert(2, plant)
     P = {f"{ref}.{k}": v for k, v in rpar.items()}
     P.update({f"{plant}.{k}": v for k, v in ppar.items()})
     P.update({f"{ctl}.{k}": v for k, v in cpar.items()})
-    fmus = {n: str(fmu_dir / f"{n}.fmu") for n in (ref, ctl, plant)}
+    P.update(extra)
+    fmus = {n: str(fmu_dir / f"{n}.fmu") for n in instances}
     raw = CoSimulation(fmus, conns, P).run(t_end, sc.h, stride=1)
     n = int(round(t_end / sc.h))
 

@@ -1,5 +1,6 @@
-"""compare.html: one self-contained page (inline base64 PNGs): the metrics table, gains and the matching rule,
-linearized poles, overlaid time histories."""
+"""compare.html: one self-contained page (inline base64 PNGs): the robustness inputs of the robust case, the metrics
+table (one row per controller and case), gains and the matching rule, linearized poles, overlaid time histories
+(nominal solid, robust dashed, one colour per controller)."""
 from __future__ import annotations
 
 import base64
@@ -24,19 +25,23 @@ def _positive(t, y):
     return np.asarray(t)[keep], y[keep]
 
 
-def plots(runs: dict, kind: str) -> str:
+def plots(runs: dict, kind: str, robust_runs: dict | None = None) -> str:
     from matplotlib.figure import Figure  # the object API: the user's matplotlib backend is left alone
 
     fig = Figure(figsize=(11, 7))
     axs = fig.subplots(2, 2)
-    for n, r in runs.items():
+    curves = [(n, r, "-", n) for n in runs for r in (runs[n],)]
+    curves += [(n, r, "--", f"{n} (robust)") for n, r in (robust_runs or {}).items()]
+    colours = {n: f"C{i}" for i, n in enumerate(dict.fromkeys([c[0] for c in curves]))}
+    for n, r, style, label in curves:
         res = r["result"]
         t = res.t
-        axs[0, 0].semilogy(*_positive(t, res["pose_error_fro"]), label=n)
-        axs[0, 1].semilogy(*_positive(t, res["xi_e_norm"]), label=n)
-        axs[1, 0].semilogy(*_positive(t, res["tau_norm"]), label=n)
+        kw = {"label": label, "color": colours[n], "linestyle": style}
+        axs[0, 0].semilogy(*_positive(t, res["pose_error_fro"]), **kw)
+        axs[0, 1].semilogy(*_positive(t, res["xi_e_norm"]), **kw)
+        axs[1, 0].semilogy(*_positive(t, res["tau_norm"]), **kw)
         wheel = res["phi_dot"] if kind == "spacecraft" else res["sigma_dot"]
-        axs[1, 1].plot(t, np.max(np.abs(wheel), axis=1), label=n)
+        axs[1, 1].plot(t, np.max(np.abs(wheel), axis=1), **kw)
     for ax, title in zip(axs.flat, ("‖I − g_e‖_F", "‖ξ_e‖ (1/s, m/s)", "‖τ‖ commanded (N m)",
                                     "max |wheel speed| (rad/s)")):
         ax.set_title(title)
@@ -45,6 +50,28 @@ def plots(runs: dict, kind: str) -> str:
         ax.legend(fontsize=8)
     fig.tight_layout()
     return _png(fig)
+
+
+ROBUSTNESS_UNITS = {"tau_dist": "N m", "tau_dist_amp": "N m", "tau_dist_freq": "rad/s", "orbit_rate": "rad/s",
+                    "friction_coulomb": "N m", "friction_viscous": "N m s", "J_model": "kg m²"}
+
+
+def robustness_html(inputs: dict) -> str:
+    """The robust case's inputs as a list (or a sentence saying there is no robust case)."""
+    if not inputs:
+        return "<p>The spec sets no robustness input: nominal case only.</p>"
+    items = []
+    for k, v in inputs.items():
+        if isinstance(v, dict):
+            for kk, vv in v.items():
+                unit = ROBUSTNESS_UNITS.get(kk, {"sigma_R": "rad", "sigma_Omega": "rad/s"}.get(kk, ""))
+                items.append(f"<li><code>{html.escape(k)}.{html.escape(kk)}</code> = {html.escape(str(vv))} {unit}</li>")
+        else:
+            items.append(f"<li><code>{html.escape(k)}</code> = {html.escape(str(v))} {ROBUSTNESS_UNITS.get(k, '')}</li>")
+    return ("<p>Robust case (rows <code>case = robust</code>, dashed curves): every controller again with these "
+            "inputs on — what the plant feels and the controllers do not model; <code>J_model</code> is the "
+            "controllers' model of the hub inertia (they are tuned on it), <code>sensor</code> the AttitudeSensor's "
+            "noise on the measured R and Ω:</p><ul>" + "".join(items) + "</ul>")
 
 
 def _cell(v) -> str:
@@ -59,13 +86,13 @@ def write_html(out: dict, path) -> None:
     from .run import CSV_COLUMNS
 
     sc, rows, runs = out["scenario"], out["rows"], out["runs"]
-    cols = [c for c in CSV_COLUMNS if c not in ("gains", "linear_poles")]
+    cols = ["controller", "case"] + [c for c in CSV_COLUMNS if c not in ("controller", "case", "gains", "linear_poles")]
     head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
     body = "".join("<tr>" + "".join(f"<td>{_cell(r[c])}</td>" for c in cols) + "</tr>" for r in rows)
-    poles = "".join(f"<tr><td>{html.escape(r['controller'])}</td><td>{html.escape(r['linear_poles'])}</td></tr>"
-                    for r in rows)
-    gains = "".join(f"<tr><td>{html.escape(r['controller'])}</td><td><code>{html.escape(r['gains'])}</code></td></tr>"
-                    for r in rows)
+    poles = "".join(f"<tr><td>{html.escape(r['controller'])}</td><td>{html.escape(r['case'])}</td>"
+                    f"<td>{html.escape(r['linear_poles'])}</td></tr>" for r in rows)
+    gains = "".join(f"<tr><td>{html.escape(r['controller'])}</td><td>{html.escape(r['case'])}</td>"
+                    f"<td><code>{html.escape(r['gains'])}</code></td></tr>" for r in rows)
     lin_note = ("linearized at the identity with the reference at rest" if sc.kind == "spacecraft" else
                 f"linearized at the identity along a straight line at ν̄ = {runs[rows[0]['controller']]['linear']['nu']:.4g}"
                 " m/s (the reference's RMS speed)")
@@ -77,12 +104,13 @@ td,th{{border:1px solid #999;padding:3px 6px;font-size:13px}}pre{{background:#f4
 <p>{"FMU co-simulation (geosmc.cosim)" if out.get("backend") == "fmu" else "Python sampled-data simulator"}:
 h = {sc.h:g} s, plant RK4 step {sc.h_int:g} s, t_end = {sc.t_end:g} s;
 actuator limits τ_max = {sc.tau_max:g} N m, wheel speed limit = {sc.phi_dot_max:g} rad/s (0 = off).</p>
+<h2>Cases</h2>{robustness_html(out.get("robustness", {}))}
 <h2>Metrics</h2><table><tr>{head}</tr>{body}</table>
 <pre>{html.escape(METRICS)}</pre>
-<h2>Overlaid time histories</h2><img src="data:image/png;base64,{plots(runs, sc.kind)}">
+<h2>Overlaid time histories</h2><img src="data:image/png;base64,{plots(runs, sc.kind, out.get("robust_runs"))}">
 <h2>Linearized closed-loop poles (1/s)</h2><p>{html.escape(lin_note)}, no actuator limits.</p>
-<table><tr><th>controller</th><th>poles</th></tr>{poles}</table>
-<h2>Gains</h2><table><tr><th>controller</th><th>gains</th></tr>{gains}</table>
+<table><tr><th>controller</th><th>case</th><th>poles</th></tr>{poles}</table>
+<h2>Gains</h2><table><tr><th>controller</th><th>case</th><th>gains</th></tr>{gains}</table>
 <h3>Gain-matching rule used: {html.escape(out.get("gain_rule", "rate"))}</h3><pre>{html.escape(RULE)}</pre>
 <pre>{html.escape(PEAK_RULE)}</pre>
 <h2>Scenario spec</h2><pre>{html.escape(json.dumps(sc.spec, indent=1, default=str))}</pre>

@@ -1,5 +1,6 @@
-"""compare(scenario, controllers, out_dir): every controller on one scenario (Python sampled-data simulator),
-metrics, linearized poles, compare.csv and a self-contained compare.html."""
+"""compare(scenario, controllers, out_dir): every controller on one scenario (Python sampled-data simulator or FMU
+co-simulation), nominal and — when the spec sets robustness inputs — robust, metrics, linearized poles, compare.csv,
+compare.json (metadata: the robustness inputs, gains, rule) and a self-contained compare.html."""
 from __future__ import annotations
 
 import csv
@@ -12,12 +13,12 @@ import numpy as np
 
 from ..simulate.simulator import simulate
 from .metrics import metrics
-from .scenario import Scenario, build_scenario, gains_dict, make_controllers
+from .scenario import CASES, Scenario, build_scenario, gains_dict, make_controllers
 
 CSV_COLUMNS = ("controller", "settling_time_0.001_s", "settling_time_1e-06_s", "rms_error_after_settling",
                "peak_tau_Nm", "integral_tau2_N2m2s", "peak_wheel_speed_rad_s", "time_in_saturation_s",
                "chattering_Nm_per_s", "final_pose_error", "slowest_linear_rate_per_s", "linear_poles", "wall_time_s",
-               "gains")
+               "gains", "case")
 
 
 class StepLog:
@@ -27,14 +28,37 @@ class StepLog:
 
     def __init__(self, law):
         self.law, self.system, self.gains = law, law.system, law.gains
-        self.tau, self.rdot, self.err = [], [], []
+        self.tau, self.rdot, self.err, self.g_d = [], [], [], []
 
     def evaluate(self, g, r, rdot, p, ref, *, check: bool = True):
         tau, d = self.law.evaluate(g, r, rdot, p, ref, check=check)
         self.tau.append(np.array(tau, float))
         self.rdot.append(np.array(rdot, float))
         self.err.append(d["pose_error_fro"])
+        self.g_d.append(np.array(ref.g_d, float))
         return tau, d
+
+
+class TruthLog:
+    """Wraps a measurement (sensor noise, ``ClosedLoop``'s ``measurement``) and records the true pose g of the plant at
+    every control evaluation, in the order of StepLog's entries: with noise the law's own pose_error_fro is that of
+    the measured pose, the metrics need ‖I − g_d⁻¹g‖_F of the true one."""
+
+    def __init__(self, measurement):
+        self.measurement, self.g = measurement, []
+
+    def __call__(self, t, plant, law_system, g, r, rdot, p):
+        self.g.append(np.array(g, float))
+        return self.measurement(t, plant, law_system, g, r, rdot, p)
+
+
+def true_errors(group, g_d, g) -> np.ndarray:
+    """‖I − g_d⁻¹g‖_F for paired sequences of reference and true poses."""
+    out = []
+    for a, b in zip(g_d, g):
+        M = group.matrix(group.multiply(group.inverse(a), b))
+        out.append(float(np.linalg.norm(np.eye(M.shape[0]) - M)))
+    return np.array(out)
 
     def __call__(self, g, r, rdot, p, ref):
         return self.evaluate(g, r, rdot, p, ref)[0]
@@ -50,21 +74,34 @@ def peak_torque(sc: Scenario, law, t_end: float) -> float:
 
 
 def run_one(sc: Scenario, law, t_end: float | None = None) -> dict:
-    """Simulate one controller; returns {"result", "metrics", "wall_time_s"}."""
+    """Simulate one controller on ``sc`` (its case's robustness inputs on: ``Scenario.simulate_kwargs``); returns
+    {"result", "metrics", "wall_time_s", "case"}. With sensor noise the metrics and the result's pose_error_fro are
+    the true error (TruthLog), not what the law measured."""
     t_end = sc.t_end if t_end is None else t_end
     n_steps = int(round(t_end / sc.h))
     logged = StepLog(law)
     act = sc.actuator()
+    kw = sc.simulate_kwargs(law)
+    truth = None
+    if kw.get("measurement") is not None:
+        truth = kw["measurement"] = TruthLog(kw["measurement"])
     w0 = time.perf_counter()
     res = simulate(logged, sc.reference, sc.x0, t_end, n_out=sc.n_out, sample_time=sc.h, actuator=act,
-                   plant_integrator="rk4", substep=sc.h_int)
+                   plant_integrator="rk4", substep=sc.h_int, **kw)
     wall = time.perf_counter() - w0
     tau_cmd = np.array(logged.tau[:n_steps])
     rdot = np.array(logged.rdot[:n_steps])
     tau_app = tau_cmd if act is None else np.array([act(a, b) for a, b in zip(tau_cmd, rdot)])
     t = np.arange(n_steps) * sc.h
-    m = metrics(t, logged.err[:n_steps], tau_cmd, tau_app, rdot, sc.h, sc.tau_max)
-    return {"result": res, "metrics": m, "wall_time_s": wall}
+    err = logged.err[:n_steps]
+    if truth is not None:
+        e = true_errors(law.system.group, logged.g_d, truth.g)  # n_steps per-step entries, then record's points
+        err = e[:n_steps]
+        if e.size - n_steps != res.t.size:
+            raise RuntimeError(f"compare: {e.size} control evaluations for {n_steps} steps + {res.t.size} points")
+        res.series["pose_error_fro"] = e[n_steps:]
+    m = metrics(t, err, tau_cmd, tau_app, rdot, sc.h, sc.tau_max)
+    return {"result": res, "metrics": m, "wall_time_s": wall, "case": sc.case}
 
 
 def run_one_fmu(sc: Scenario, law, t_end: float | None = None, fmu_dir=None) -> dict:
@@ -84,7 +121,7 @@ def run_one_fmu(sc: Scenario, law, t_end: float | None = None, fmu_dir=None) -> 
     xi = f["series"].get(f"{f['controller_fmu']}.xi_e_norm")
     series["xi_e_norm"] = np.asarray(xi)[: len(f["t"])][sl] if xi is not None else np.full(len(f["t"][sl]), np.nan)
     res = SimulationResult(t=f["t"][sl], series=series, meta={"backend": "fmu", "controller_fmu": f["controller_fmu"]})
-    return {"result": res, "metrics": m, "wall_time_s": f["wall_time_s"]}
+    return {"result": res, "metrics": m, "wall_time_s": f["wall_time_s"], "case": sc.case}
 
 
 def linear_rates(law, nu: float = 0.0) -> dict:
@@ -105,15 +142,27 @@ def _fmt_poles(poles) -> str:
 def compare(scenario, controllers=None, out_dir=None, *, t_end: float | None = None, name: str | None = None,
             gain_rule: str = "rate", backend: str = "python", fmu_dir=None) -> dict:
     """Run ``controllers`` (names; default: all for the scenario's system) on ``scenario`` (a spec dict, a TOML path,
-    a built-in spec name, or a Scenario) and write out_dir/compare.csv and out_dir/compare.html (if out_dir is set).
+    a built-in spec name, a geosmc.spec.Spec, or a Scenario) and write out_dir/compare.csv, compare.json and
+    compare.html (if out_dir is set).
+    Cases: every controller on the nominal scenario (robustness inputs off), then — when the spec sets robustness
+    inputs (``Scenario.robustness``) — every controller again with them on (rows with case = "robust"). The
+    controllers of the robust case are tuned on what they know (the nominal scenario with the controller's model:
+    controller.J when set; the same laws as the nominal rows otherwise).
     gain_rule: "rate" (same local decay rates, default) or "peak" (same peak torque), see geosmc.baselines.gains.
-    backend: "python" (geosmc.simulate, sampled-data) or "fmu" (controller, plant and reference FMUs co-simulated;
-    the gains are the same, computed in Python).
-    Returns {"scenario", "rows" (one dict per controller, the CSV columns), "runs" (name -> run dict)}."""
+    backend: "python" (geosmc.simulate, sampled-data) or "fmu" (controller, plant and reference FMUs co-simulated,
+    with the AttitudeSensor FMU when sensor noise is on; the gains are the same, computed in Python).
+    Returns {"scenario", "rows" (one dict per controller and case, the CSV columns), "runs" (name -> nominal run),
+    "robust_runs" (name -> robust run, empty without robustness inputs), "robustness", "gain_rule", "backend"}."""
     if backend not in ("python", "fmu"):
         raise ValueError(f"backend: must be 'python' or 'fmu', got {backend!r}")
     sc = scenario if isinstance(scenario, Scenario) else build_scenario(scenario, name)
-    laws = make_controllers(sc, controllers, gain_rule)  # gains from the spec's own horizon, whatever t_end is run
+    cases = [sc] + ([sc.robust()] if sc.robustness else [])
+    # gains from the spec's own horizon, whatever t_end is run; the robust case's from its controllers' model
+    laws = {"nominal": make_controllers(sc, controllers, gain_rule)}
+    if len(cases) > 1:
+        rob = cases[1]
+        laws["robust"] = laws["nominal"] if rob.plant is None else make_controllers(rob.design(), controllers,
+                                                                                     gain_rule)
     nu = 0.0
     if sc.kind == "unicycle":
         from ..baselines.gains import reference_rms_speed
@@ -122,26 +171,50 @@ def compare(scenario, controllers=None, out_dir=None, *, t_end: float | None = N
     if t_end is not None:
         from ..validation import positive
 
-        sc.t_end = positive("t_end", t_end)
-    rows, runs = [], {}
-    for n, law in laws.items():
-        r = run_one(sc, law) if backend == "python" else run_one_fmu(sc, law, fmu_dir=fmu_dir)
-        lin = linear_rates(law, nu)
-        r["linear"] = lin
-        runs[n] = r
-        row = {"controller": n, **r["metrics"], "slowest_linear_rate_per_s": lin["rate"],
-               "linear_poles": _fmt_poles(lin["poles"]), "wall_time_s": r["wall_time_s"],
-               "gains": json.dumps(gains_dict(law), sort_keys=True)}
-        rows.append(row)
-    out = {"scenario": sc, "rows": rows, "runs": runs, "gain_rule": gain_rule, "backend": backend}
+        t_end = positive("t_end", t_end)
+        for c in cases:
+            c.t_end = t_end
+    rows, runs = [], {"nominal": {}, "robust": {}}
+    for c in cases:
+        for n, law in laws[c.case].items():
+            r = run_one(c, law) if backend == "python" else run_one_fmu(c, law, fmu_dir=fmu_dir)
+            lin = linear_rates(law, nu)
+            r["linear"] = lin
+            runs[c.case][n] = r
+            row = {"controller": n, **r["metrics"], "slowest_linear_rate_per_s": lin["rate"],
+                   "linear_poles": _fmt_poles(lin["poles"]), "wall_time_s": r["wall_time_s"],
+                   "gains": json.dumps(gains_dict(law), sort_keys=True), "case": c.case}
+            rows.append(row)
+    out = {"scenario": sc, "rows": rows, "runs": runs["nominal"], "robust_runs": runs["robust"],
+           "robustness": sc.robustness, "gain_rule": gain_rule, "backend": backend}
     if out_dir is not None:
         out_dir = Path(out_dir)
         out_dir.mkdir(parents=True, exist_ok=True)
         write_csv(rows, out_dir / "compare.csv")
+        write_json(out, out_dir / "compare.json")
         from .html import write_html
 
         write_html(out, out_dir / "compare.html")
     return out
+
+
+def metadata(out) -> dict:
+    """What compare.json records besides the rows: scenario, backend, gain rule, the cases run and the robustness
+    inputs used by the robust case (SI units, as in the spec: N m, rad/s, N m s, rad, kg m²)."""
+    sc = out["scenario"]
+    return {"scenario": sc.name, "system": sc.kind, "backend": out["backend"], "gain_rule": out["gain_rule"],
+            "t_end_s": sc.t_end, "h_s": sc.h, "h_int_s": sc.h_int,
+            "cases": sorted({r["case"] for r in out["rows"]}, key=CASES.index),
+            "robustness_inputs": out["robustness"], "spec": sc.spec}
+
+
+def write_json(out, path) -> None:
+    def num(v):
+        return None if isinstance(v, float) and not math.isfinite(v) else v
+
+    doc = {**metadata(out), "columns": list(CSV_COLUMNS),
+           "rows": [{k: num(r[k]) if not isinstance(r[k], str) else r[k] for k in CSV_COLUMNS} for r in out["rows"]]}
+    Path(path).write_text(json.dumps(doc, indent=1, default=float) + "\n")
 
 
 def write_csv(rows, path) -> None:
@@ -154,7 +227,10 @@ def write_csv(rows, path) -> None:
 
 def table_markdown(rows) -> str:
     """The metrics table as Markdown (what the README and the note carry)."""
-    cols = [("controller", "controller", None), ("settling_time_0.001_s", "t_s(1e-3) s", "{:.1f}"),
+    cols = [("controller", "controller", None)]
+    if any(r.get("case", "nominal") != "nominal" for r in rows):
+        cols.append(("case", "case", None))
+    cols += [("settling_time_0.001_s", "t_s(1e-3) s", "{:.1f}"),
             ("settling_time_1e-06_s", "t_s(1e-6) s", "{:.1f}"), ("rms_error_after_settling", "RMS e after t_s", "{:.2e}"),
             ("peak_tau_Nm", "peak ‖τ‖ N m", "{:.3g}"), ("integral_tau2_N2m2s", "∫‖τ‖²dt N²m²s", "{:.3g}"),
             ("peak_wheel_speed_rad_s", "peak wheel rad/s", "{:.4g}"), ("time_in_saturation_s", "t_sat s", "{:.4g}"),

@@ -1,64 +1,49 @@
-"""A compare scenario from a spec dict (the tables system, plant, controller, reference, initial, run of the built-in
-TOML specs in geosmc/specs/), and the controllers it can run.
+"""A compare scenario: what every controller runs on, built from a spec resolved by geosmc.spec (the one reading of
+the spec format: a dict, a path or a built-in name is validated exactly as ``geosmc simulate`` validates it, with the
+same SpecError messages), through the system's spec module (geosmc.spec.spacecraft / geosmc.spec.unicycle:
+``system``, ``reference``, ``initial_state``, ``runner_kwargs``), and the controllers it can run.
 
-Public spec keys used here (SI units): system.kind ∈ {spacecraft, unicycle}; plant (spacecraft: J, Js, tau_max,
-phi_dot_max; unicycle: mu, J_R, J_sigma, rho, d, optional tau_max); controller (the geometric law's gains: lambda,
-k_s, and for the unicycle k_b, k_1, k_2); reference (kind slew: axis, angle, t0, T; track: amp, freq; hold: R; lemniscate:
-a_x, w_x, a_y, w_y; line: nu, theta; circle: nu, omega); initial (spacecraft: exactly one of q0 / rotvec0, Omega0,
-phi_dot0; unicycle: x0, y0, theta0, sigma0, sigma_dot0); run (t_end, h, h_int, n_out; run.backend is ignored:
-compare's own ``backend`` argument selects Python or FMU). A dict is checked here (precise ValueErrors); a path or
-built-in name is read and fully validated by geosmc.spec first.
+Two cases. ``nominal``: the spec with its robustness inputs off (the law knows the plant, no disturbance, no sensor
+noise). ``robust`` (only when the spec sets one): the same scenario with them on. The robustness inputs are the
+runner keyword arguments ``ROBUSTNESS_INPUTS`` of the spec module's ``runner_kwargs`` (the spacecraft's
+``environment(spec)``, ``sensor(spec)`` and ``controller.J``); a system whose spec module gives them is compared in
+both cases without a change here. run.backend is ignored: compare's own ``backend`` argument selects Python or FMU.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from pathlib import Path
+import copy
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..validation import finite_array, nonnegative, positive
+from ..spec.fields import SpecError
+
+# runner_kwargs key -> its value when off (geosmc.spec.<system>.runner_kwargs; the unicycle's once its spec has them)
+ROBUSTNESS_INPUTS = {"environment": {}, "sensor": None, "J_model": None}
+CASES = ("nominal", "robust")
 
 
 def load_spec(spec) -> dict:
-    """The spec tables as a dict: a dict as is, a geosmc.spec.Spec's resolved data, or a TOML path / built-in name
-    read and validated by geosmc.spec.load_spec."""
-    if isinstance(spec, dict):
-        return spec
-    if hasattr(spec, "data") and isinstance(spec.data, dict):
-        return spec.data
+    """The resolved spec tables (geosmc.spec.load_spec: a dict, a TOML path or a built-in name; a Spec as is)."""
+    return _resolve(spec).data
+
+
+def _resolve(spec):
+    from ..spec import Spec
     from ..spec import load_spec as load
 
-    return load(str(spec)).data
-
-
-def _name(spec, name) -> str:
-    if name:
-        return name
-    if hasattr(spec, "name"):
-        return spec.name
-    return "scenario" if isinstance(spec, dict) else Path(str(spec)).stem
-
-
-def _table(spec, name) -> dict:
-    t = spec.get(name)
-    if not isinstance(t, dict):
-        raise ValueError(f"spec: missing table [{name}]")
-    return t
-
-
-def _key(table: dict, tname: str, key: str, default=None):
-    if key in table:
-        return table[key]
-    if default is None:
-        raise ValueError(f"spec: missing key {tname}.{key}")
-    return default
+    if isinstance(spec, Spec):
+        return spec
+    if hasattr(spec, "data") and isinstance(spec.data, dict):  # a Spec-like object
+        return load(spec.data)
+    return load(spec if isinstance(spec, dict) else str(spec))
 
 
 @dataclass
 class Scenario:
     name: str
     kind: str  # "spacecraft" | "unicycle"
-    system: object
+    system: object  # the controllers' model of the plant (what they are built and tuned on)
     reference: object
     x0: object
     t_end: float
@@ -69,6 +54,28 @@ class Scenario:
     phi_dot_max: float
     geometric: dict  # the geometric law's gains from [controller]
     spec: dict = field(default_factory=dict)
+    # the spec's robustness inputs that are on (ROBUSTNESS_INPUTS keys; {} = none set, no robust case)
+    robustness: dict = field(default_factory=dict)
+    case: str = "nominal"
+    plant: object = None  # the true plant when it differs from ``system`` (robust case with a model mismatch)
+    model: object = None  # the controllers' model in the robust case when the spec sets one (controller.J)
+
+    @property
+    def inputs(self) -> dict:
+        """The robustness inputs in force in this case ({} for the nominal case)."""
+        return dict(self.robustness) if self.case == "robust" else {}
+
+    def robust(self) -> "Scenario":
+        """The robust case: the controllers' model is controller.J (when set) and the plant the spec's plant."""
+        if not self.robustness:
+            raise ValueError(f"{self.name}: the spec sets no robustness input (no robust case)")
+        if self.model is None:
+            return replace(self, case="robust")
+        return replace(self, case="robust", system=self.model, plant=self.system, model=None)
+
+    def design(self) -> "Scenario":
+        """What the controllers of this case are tuned on: its model, no robustness input (= self for nominal)."""
+        return replace(self, case="nominal", plant=None)
 
     def actuator(self):
         if self.kind == "spacecraft":
@@ -79,85 +86,50 @@ class Scenario:
             return lambda tau, rdot: np.clip(tau, -self.tau_max, self.tau_max)
         return None
 
+    def simulate_kwargs(self, law) -> dict:
+        """geosmc.simulate keyword arguments of this case's robustness inputs for ``law`` (geosmc.scenarios.twins
+        ROBUSTNESS: the same objects ``geosmc simulate`` uses); {} for the nominal case."""
+        inputs = self.inputs
+        if not inputs:
+            return {}
+        from ..scenarios.twins import ROBUSTNESS
 
-def _reference(ref: dict):
-    from ..references import Circle, ConstantAttitude, Lemniscate, MultiAxisTracking, RestToRestSlew, StraightLine
+        if self.kind not in ROBUSTNESS:
+            raise ValueError(f"compare: the {self.kind}'s robustness inputs ({', '.join(inputs)}) have no Python "
+                             "runner (geosmc.scenarios.twins.ROBUSTNESS)")
+        plant = law.system if self.plant is None else self.plant
+        return ROBUSTNESS[self.kind](plant, law.system, self.h, inputs.get("environment"), inputs.get("sensor"))
 
-    kind = _key(ref, "reference", "kind")
-    try:
-        if kind == "hold":
-            from ..lie import SO3
 
-            return ConstantAttitude(SO3.validate(finite_array("reference.R", ref["R"], (3, 3)), "reference.R"))
-        if kind == "slew":
-            return RestToRestSlew(axis=tuple(finite_array("reference.axis", ref["axis"], (3,))),
-                                  angle=float(ref["angle"]), t0=float(ref["t0"]), T=positive("reference.T", ref["T"]))
-        if kind == "track":
-            return MultiAxisTracking(amp=tuple(finite_array("reference.amp", ref["amp"], (3,))),
-                                     freq=tuple(finite_array("reference.freq", ref["freq"], (3,))))
-        if kind == "lemniscate":
-            return Lemniscate(**{k: float(ref[k]) for k in ("a_x", "w_x", "a_y", "w_y")})
-        if kind == "line":
-            return StraightLine(nu=float(ref["nu"]), theta=float(ref.get("theta", 0.0)))
-        if kind == "circle":
-            return Circle(nu=float(ref["nu"]), omega=float(ref["omega"]))
-    except KeyError as exc:
-        raise ValueError(f"spec: missing key reference.{exc.args[0]} for reference kind {kind!r}") from None
-    raise ValueError(f"reference.kind: must be one of slew, track, hold, lemniscate, line, circle, got {kind!r}")
+def robustness_inputs(spec) -> dict:
+    """The robustness inputs the spec sets: the ROBUSTNESS_INPUTS entries of its spec module's runner_kwargs that
+    are not off."""
+    from ..spec.run import system_module
+
+    kw = system_module(spec).runner_kwargs(spec)
+    return {k: copy.deepcopy(kw[k]) for k, off in ROBUSTNESS_INPUTS.items() if k in kw and kw[k] not in (off, None, {})}
 
 
 def build_scenario(spec, name: str | None = None) -> Scenario:
-    """Scenario from a spec dict (or a path / built-in name, see load_spec)."""
-    from ..lie import SE2, SO3
-    from ..simulate.simulator import InitialState
+    """The nominal Scenario of a spec (a dict of tables, a geosmc.spec.Spec, a TOML path or a built-in name), its
+    robustness inputs in ``robustness`` (``Scenario.robust()`` is the robust case)."""
+    from ..spec import Spec
+    from ..spec.run import system_module
 
-    label = _name(spec, name)
-    spec = load_spec(spec)
-    kind = _key(_table(spec, "system"), "system", "kind")
-    plant, ctrl, ini, run = (_table(spec, n) for n in ("plant", "controller", "initial", "run"))
-    ckind = ctrl.get("kind", "geometric_smc")
-    if ckind != "geometric_smc":
-        raise ValueError(f"controller.kind: compare takes the geometric law's gains from the spec (kind = "
-                         f"\"geometric_smc\"), got {ckind!r}")
-    reference = _reference(_table(spec, "reference"))
-    t_end = positive("run.t_end", _key(run, "run", "t_end"))
-    h = positive("run.h", _key(run, "run", "h"))
-    h_int = positive("run.h_int", run.get("h_int", h))
-    n_out = int(run.get("n_out", 2001))
-    if n_out < 2:
-        raise ValueError(f"run.n_out: must be ≥ 2, got {n_out}")
-    geometric = {"lambda": positive("controller.lambda", _key(ctrl, "controller", "lambda")),
-                 "k_s": positive("controller.k_s", _key(ctrl, "controller", "k_s"))}
-    tau_max = nonnegative("plant.tau_max", plant.get("tau_max", 0.0))
-    if kind == "spacecraft":
-        from ..systems import Spacecraft
-
-        sc = Spacecraft(_key(plant, "plant", "J"), _key(plant, "plant", "Js"))
-        phi_dot_max = nonnegative("plant.phi_dot_max", plant.get("phi_dot_max", 0.0))
-        has_q, has_r = "q0" in ini, "rotvec0" in ini
-        if has_q == has_r:
-            raise ValueError("spec: [initial] needs exactly one of q0, rotvec0")
-        R0 = (SO3.from_quaternion(finite_array("initial.q0", ini["q0"], (4,))) if has_q
-              else SO3.exp(finite_array("initial.rotvec0", ini["rotvec0"], (3,))))
-        Om0 = finite_array("initial.Omega0", ini.get("Omega0", [0.0] * 3), (3,))
-        pd0 = finite_array("initial.phi_dot0", ini.get("phi_dot0", [0.0] * 3), (3,))
-        x0 = InitialState(R0, np.zeros(3), pd0, sc.momentum(Om0, pd0))
-        system = sc
-    elif kind == "unicycle":
-        from ..systems import Unicycle
-
-        system = Unicycle(**{k: _key(plant, "plant", k) for k in ("mu", "J_R", "J_sigma", "rho", "d")})
-        phi_dot_max = 0.0
-        for k, dflt in (("k_b", 10.0), ("k_1", 0.01), ("k_2", 0.1)):
-            geometric[k] = positive(f"controller.{k}", ctrl.get(k, dflt))
-        x0 = InitialState(SE2.from_pose(float(_key(ini, "initial", "x0")), float(_key(ini, "initial", "y0")),
-                                        float(_key(ini, "initial", "theta0"))),
-                          finite_array("initial.sigma0", ini.get("sigma0", [0.0, 0.0]), (2,)),
-                          finite_array("initial.sigma_dot0", ini.get("sigma_dot0", [0.0, 0.0]), (2,)), np.zeros(0))
-    else:
-        raise ValueError(f"system.kind: must be 'spacecraft' or 'unicycle', got {kind!r}")
-    return Scenario(label, kind, system, reference, x0, t_end, h, h_int, n_out, tau_max, phi_dot_max, geometric,
-                    spec)
+    label = name or (spec.name if isinstance(spec, Spec) else "scenario" if isinstance(spec, dict) else None)
+    s = _resolve(spec)
+    label = label or s.name
+    c, run, plant = s["controller"], s["run"], s["plant"]
+    if c["kind"] != "geometric_smc":
+        raise SpecError(f"controller.kind: compare takes the geometric law's gains from the spec (kind = "
+                        f"\"geometric_smc\"), got {c['kind']!r}")
+    mod = system_module(s)
+    system = mod.system(s)
+    geometric = {k: v for k, v in c.items() if k not in ("kind", "J")}  # J: the law's model, see Scenario.robust
+    model = mod.controller_model(s) if hasattr(mod, "controller_model") else None
+    return Scenario(label, s.kind, system, mod.reference(s), mod.initial_state(s), run["t_end"], run["h"],
+                    run["h_int"], run["n_out"], plant.get("tau_max", 0.0), plant.get("phi_dot_max", 0.0), geometric,
+                    copy.deepcopy(s.data), robustness_inputs(s), model=model)
 
 
 def default_controllers(kind: str) -> tuple:

@@ -133,21 +133,41 @@ def _attitude_reference_params(mode, axis, angle, t0, T, amp, freq) -> dict:
             "amp": list(amp), "freq": list(freq)}
 
 
-def spacecraft_cosim(fmu_dir=None, loop: str = "auto", sensor: bool = False) -> CoSimulation:
-    """AttitudeReference → SpacecraftSMC ⇄ Spacecraft3RW, not yet loaded (see ``unicycle_cosim``). sensor: the
-    controller reads R and Ω through the AttitudeSensor FMU (seeded measurement noise) instead of directly."""
-    fmus = {"AttitudeReference": _fmu(fmu_dir, "AttitudeReference"), "SpacecraftSMC": _fmu(fmu_dir, "SpacecraftSMC"),
-            "Spacecraft3RW": _fmu(fmu_dir, "Spacecraft3RW")}
-    conns = [(f"AttitudeReference.{v}", f"SpacecraftSMC.{v}") for v in ("R_d", "Omega_d", "Omega_d_dot")]
+def spacecraft_connections(controller: str = "SpacecraftSMC", sensor: bool = False) -> list:
+    """The connections of AttitudeReference → ``controller`` ⇄ Spacecraft3RW (any spacecraft controller FMU: they
+    share the plant-facing names R, Omega, phi_dot → tau and the reference inputs R_d, Omega_d, Omega_d_dot). sensor:
+    R and Ω reach the controller through the AttitudeSensor FMU (the wheel rates directly)."""
+    conns = [(f"AttitudeReference.{v}", f"{controller}.{v}") for v in ("R_d", "Omega_d", "Omega_d_dot")]
     if sensor:
-        fmus["AttitudeSensor"] = _fmu(fmu_dir, "AttitudeSensor")
         conns += [("Spacecraft3RW.R", "AttitudeSensor.R"), ("Spacecraft3RW.Omega", "AttitudeSensor.Omega"),
-                  ("AttitudeSensor.R_meas", "SpacecraftSMC.R"), ("AttitudeSensor.Omega_meas", "SpacecraftSMC.Omega"),
-                  ("Spacecraft3RW.phi_dot", "SpacecraftSMC.phi_dot")]
+                  ("AttitudeSensor.R_meas", f"{controller}.R"), ("AttitudeSensor.Omega_meas", f"{controller}.Omega"),
+                  ("Spacecraft3RW.phi_dot", f"{controller}.phi_dot")]
     else:
-        conns += [(f"Spacecraft3RW.{v}", f"SpacecraftSMC.{v}") for v in ("R", "Omega", "phi_dot")]
-    conns += [("SpacecraftSMC.tau", "Spacecraft3RW.tau")]
-    return CoSimulation(fmus, conns, loop=loop)
+        conns += [(f"Spacecraft3RW.{v}", f"{controller}.{v}") for v in ("R", "Omega", "phi_dot")]
+    conns += [(f"{controller}.tau", "Spacecraft3RW.tau")]
+    return conns
+
+
+def spacecraft_robustness_parameters(environment: dict | None = None, sensor: dict | None = None,
+                                     h: float = 0.1) -> dict:
+    """The FMU parameters of the robustness inputs: ``environment`` (keys of ``SpacecraftEnvironment``, the
+    Spacecraft3RW parameters of the same names) and ``sensor`` ({seed, sigma_R rad, sigma_Omega rad/s}, the
+    AttitudeSensor's, one sample per communication step h s); {} when both are off."""
+    P = {f"Spacecraft3RW.{_env_key(k)}": v for k, v in (environment or {}).items()}
+    if sensor is not None:
+        P.update({"AttitudeSensor.seed": int(sensor.get("seed", 0)), "AttitudeSensor.h": h,
+                  "AttitudeSensor.sigma_R": sensor.get("sigma_R", 0.0),
+                  "AttitudeSensor.sigma_Omega": sensor.get("sigma_Omega", 0.0)})
+    return P
+
+
+def spacecraft_cosim(fmu_dir=None, loop: str = "auto", sensor: bool = False,
+                     controller: str = "SpacecraftSMC") -> CoSimulation:
+    """AttitudeReference → SpacecraftSMC ⇄ Spacecraft3RW, not yet loaded (see ``unicycle_cosim``). sensor: the
+    controller reads R and Ω through the AttitudeSensor FMU (seeded measurement noise) instead of directly.
+    controller: another spacecraft controller FMU in SpacecraftSMC's place (``spacecraft_connections``)."""
+    names = ["AttitudeReference", controller, "Spacecraft3RW"] + (["AttitudeSensor"] if sensor else [])
+    return CoSimulation({n: _fmu(fmu_dir, n) for n in names}, spacecraft_connections(controller, sensor), loop=loop)
 
 
 def spacecraft_parameters(mode: str = "slew", h: float = 1e-2, lambda_: float = 0.1, k_s: float = 0.5,
@@ -170,12 +190,7 @@ def spacecraft_parameters(mode: str = "slew", h: float = 1e-2, lambda_: float = 
               "SpacecraftSMC.k_s": k_s, "SpacecraftSMC.tau_max": tau_max})
     if J_model is not None:  # the controller's model of the inertia (a mismatch)
         P["SpacecraftSMC.J"] = np.asarray(J_model, float).reshape(9)
-    for k, v in (environment or {}).items():
-        P[f"Spacecraft3RW.{_env_key(k)}"] = v
-    if sensor is not None:
-        P.update({"AttitudeSensor.seed": int(sensor.get("seed", 0)), "AttitudeSensor.h": h,
-                  "AttitudeSensor.sigma_R": sensor.get("sigma_R", 0.0),
-                  "AttitudeSensor.sigma_Omega": sensor.get("sigma_Omega", 0.0)})
+    P.update(spacecraft_robustness_parameters(environment, sensor, h))
     return P
 
 

@@ -55,12 +55,10 @@ def spacecraft_python(mode: str = "slew", t_end: float = 20.0, h: float = 1e-2, 
     from ..references import MultiAxisTracking, RestToRestSlew
     from ..simulate.simulator import InitialState, simulate
     from ..systems import Spacecraft
-    from ..cosim.scenarios import _env_key
-    from ..systems.spacecraft import AttitudeSensorNoise, SpacecraftEnvironment, wheel_actuator
+    from ..systems.spacecraft import wheel_actuator
 
     sc = Spacecraft(J, Js)
     model = sc if J_model is None else Spacecraft(J_model, Js)
-    env = SpacecraftEnvironment(sc, **{_env_key(k): v for k, v in (environment or {}).items()})
     law = SlidingModeTracking(model, SO3LogController(), SlidingModeGains(lambda_, k_s, tau_max))
     if mode == "slew":
         ref = RestToRestSlew(tuple(axis), angle, t0, T)
@@ -74,7 +72,25 @@ def spacecraft_python(mode: str = "slew", t_end: float = 20.0, h: float = 1e-2, 
     act = wheel_actuator(tau_max, phi_dot_max) if (tau_max > 0 or phi_dot_max > 0) else None
     return simulate(law, ref, ic, t_end, n_out=n_out, sample_time=h, actuator=act,
                     plant_integrator=plant_integrator, substep=min(h, 1e-3) if substep is None else substep,
-                    delay_steps=delay_steps, progress=progress, disturbance=env if env.active else None,
-                    plant=None if model is sc else sc,
-                    measurement=None if sensor is None else AttitudeSensorNoise(
-                        int(sensor.get("seed", 0)), sensor.get("sigma_R", 0.0), sensor.get("sigma_Omega", 0.0), h))
+                    delay_steps=delay_steps, progress=progress,
+                    **spacecraft_robustness(sc, model, h, environment, sensor))
+
+
+def spacecraft_robustness(plant, model, h: float, environment: dict | None = None, sensor: dict | None = None) -> dict:
+    """``simulate`` keyword arguments (disturbance, plant, measurement) of the spacecraft's robustness inputs, for
+    any law whose model of the plant is ``model`` (``plant`` itself when the law knows it): ``environment`` (the
+    keys of ``SpacecraftEnvironment``, unset = off), ``sensor`` ({seed, sigma_R rad, sigma_Omega rad/s}: the
+    ``AttitudeSensorNoise`` of the AttitudeSensor FMU, one sample per step h s; None = the law reads the plant).
+    What ``spacecraft_fmu`` sets as FMU parameters (geosmc.cosim.scenarios.spacecraft_robustness_parameters)."""
+    from ..cosim.scenarios import _env_key
+    from ..systems.spacecraft import AttitudeSensorNoise, SpacecraftEnvironment
+
+    env = SpacecraftEnvironment(plant, **{_env_key(k): v for k, v in (environment or {}).items()})
+    return {"disturbance": env if env.active else None, "plant": None if model is plant else plant,
+            "measurement": None if sensor is None else AttitudeSensorNoise(
+                int(sensor.get("seed", 0)), sensor.get("sigma_R", 0.0), sensor.get("sigma_Omega", 0.0), h)}
+
+
+# system kind -> the function giving simulate()'s keyword arguments of its robustness inputs (same signature as
+# spacecraft_robustness); geosmc.compare runs every controller through it
+ROBUSTNESS = {"spacecraft": spacecraft_robustness}

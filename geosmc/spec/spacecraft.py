@@ -117,6 +117,54 @@ def initial_quaternion(spec) -> list:
     return list(ini["q0"]) if "q0" in ini else SO3.to_quaternion(initial_rotation(spec)).tolist()
 
 
+def system(spec):
+    """The plant: ``Spacecraft(plant.J, plant.Js)`` (kg m²)."""
+    from ..systems import Spacecraft
+
+    p = spec["plant"]
+    return Spacecraft(p["J"], p["Js"])
+
+
+def controller_model(spec):
+    """The controller's model of the plant: ``Spacecraft(controller.J, plant.Js)`` when ``controller.J`` is set (a
+    model mismatch, a robustness input), else None (the law knows the plant)."""
+    from ..systems import Spacecraft
+
+    J = spec["controller"].get("J")
+    return None if J is None else Spacecraft(J, spec["plant"]["Js"])
+
+
+def reference(spec):
+    """The Python reference object of the spec (hold: ``ConstantAttitude(R)`` exactly; the FMU's form of a hold is
+    ``reference_parameters``)."""
+    from ..references import ConstantAttitude, MultiAxisTracking, RestToRestSlew
+
+    r = spec["reference"]
+    if r["kind"] == "hold":
+        return ConstantAttitude(np.asarray(r["R"], float))
+    if r["kind"] == "slew":
+        return RestToRestSlew(axis=tuple(r["axis"]), angle=r["angle"], t0=r["t0"], T=r["T"])
+    return MultiAxisTracking(amp=tuple(r["amp"]), freq=tuple(r["freq"]))
+
+
+def initial_state(spec, plant=None):
+    """The simulator's InitialState: R(0) from q0 / rotvec0, φ(0) = 0, φ̇(0), p(0) = (J + J_φ)Ω(0) + J_φφ̇(0) of
+    ``plant`` (default: ``system(spec)``)."""
+    from ..simulate.simulator import InitialState
+
+    ini = spec["initial"]
+    S = system(spec) if plant is None else plant
+    return InitialState(initial_rotation(spec), np.zeros(3), np.asarray(ini["phi_dot0"], float),
+                        S.momentum(np.asarray(ini["Omega0"], float), np.asarray(ini["phi_dot0"], float)))
+
+
+def actuator(spec):
+    """The wheels' limits (plant.tau_max, plant.phi_dot_max; 0 = off) as the simulator's actuator callable."""
+    from ..systems.spacecraft import wheel_actuator
+
+    return wheel_actuator(spec["plant"]["tau_max"], spec["plant"]["phi_dot_max"])
+
+
 def reference_parameters(spec) -> dict:
     """The reference as the AttitudeReference FMU's parameters (mode 1 slew, 2 track). A hold at R is a slew to R
     that ended before t = 0 (t0 = −1 s, T = 1 s): R_d = exp(angle·axis) and Ω_d = Ω̇_d = 0 exactly."""

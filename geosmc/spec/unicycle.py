@@ -135,6 +135,23 @@ def reference(spec):
     return {"lemniscate": Lemniscate, "line": StraightLine, "circle": Circle}[spec["reference"]["kind"]](**r)
 
 
+def system(spec):
+    """The plant: ``Unicycle(mu, J_R, J_sigma, rho, d)`` of [plant]."""
+    from ..systems import Unicycle
+
+    return Unicycle(**{k: spec["plant"][k] for k in PLANT})
+
+
+def initial_state(spec):
+    """The simulator's InitialState: pose (x0, y0, θ0) → SE(2), σ(0), σ̇(0) (no momentum: nonholonomic)."""
+    from ..lie import SE2
+    from ..simulate.simulator import InitialState
+
+    ini = spec["initial"]
+    return InitialState(SE2.from_pose(ini["x0"], ini["y0"], ini["theta0"]), np.asarray(ini["sigma0"], float),
+                        np.asarray(ini["sigma_dot0"], float), np.zeros(0))
+
+
 def runner_kwargs(spec) -> dict:
     ini, run = spec["initial"], spec["run"]
     return {"t_end": run["t_end"], "h": run["h"], "gains": gains(spec), "controller": spec["controller"]["kind"],
