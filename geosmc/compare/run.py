@@ -75,7 +75,7 @@ def peak_torque(sc: Scenario, law, t_end: float) -> float:
 
 def run_one(sc: Scenario, law, t_end: float | None = None) -> dict:
     """Simulate one controller on ``sc`` (its case's robustness inputs on: ``Scenario.simulate_kwargs``); returns
-    {"result", "metrics", "wall_time_s", "case"}. With sensor noise the metrics and the result's pose_error_fro are
+    {"result", "metrics", "wall_time_s", "case", "steps" (per step t_k: "t", "tau" commanded, "err")}. With sensor noise the metrics and the result's pose_error_fro are
     the true error (TruthLog), not what the law measured."""
     t_end = sc.t_end if t_end is None else t_end
     n_steps = int(round(t_end / sc.h))
@@ -101,7 +101,8 @@ def run_one(sc: Scenario, law, t_end: float | None = None) -> dict:
             raise RuntimeError(f"compare: {e.size} control evaluations for {n_steps} steps + {res.t.size} points")
         res.series["pose_error_fro"] = e[n_steps:]
     m = metrics(t, err, tau_cmd, tau_app, rdot, sc.h, sc.tau_max)
-    return {"result": res, "metrics": m, "wall_time_s": wall, "case": sc.case}
+    steps = {"t": t, "tau": tau_cmd, "err": np.asarray(err, float)}
+    return {"result": res, "metrics": m, "wall_time_s": wall, "case": sc.case, "steps": steps}
 
 
 def run_one_fmu(sc: Scenario, law, t_end: float | None = None, fmu_dir=None) -> dict:
@@ -121,7 +122,8 @@ def run_one_fmu(sc: Scenario, law, t_end: float | None = None, fmu_dir=None) -> 
     xi = f["series"].get(f"{f['controller_fmu']}.xi_e_norm")
     series["xi_e_norm"] = np.asarray(xi)[: len(f["t"])][sl] if xi is not None else np.full(len(f["t"][sl]), np.nan)
     res = SimulationResult(t=f["t"][sl], series=series, meta={"backend": "fmu", "controller_fmu": f["controller_fmu"]})
-    return {"result": res, "metrics": m, "wall_time_s": f["wall_time_s"], "case": sc.case}
+    steps = {"t": f["t"], "tau": f["tau"], "err": f["err"]}
+    return {"result": res, "metrics": m, "wall_time_s": f["wall_time_s"], "case": sc.case, "steps": steps}
 
 
 def linear_rates(law, nu: float = 0.0) -> dict:

@@ -207,9 +207,13 @@ def sensor(spec):
 
 
 def environment(spec) -> dict:
-    """The plant's robustness inputs that are on (an empty dict when all are off)."""
+    """The plant's robustness inputs that are on (an empty dict when all are off). tau_dist_freq alone is not an
+    input: it is kept only with a nonzero tau_dist_amp (the harmonic torque it times)."""
     p = spec["plant"]
-    return {k: p[k] for k in ENVIRONMENT if k in p and (p[k] if k == "orbit_rate" else any(p[k]))}
+    on = {k: p[k] for k in ENVIRONMENT if k in p and (p[k] if k == "orbit_rate" else any(p[k]))}
+    if "tau_dist_amp" not in on:
+        on.pop("tau_dist_freq", None)
+    return on
 
 
 def simulate_python(spec, **kw):
