@@ -75,7 +75,7 @@ def test_cli_compare(tmp_path, capsys):
 # through it; tests/baselines/test_compare_robust.py holds the messages to simulate's)
 @pytest.mark.parametrize("edit, msg", [
     (lambda s: s["system"].update(kind="boat"), "system.kind"),
-    (lambda s: s["initial"].update(rotvec0=[0.1, 0, 0]), "initial.rotvec0: give either initial.q0 or initial.rotvec0"),
+    (lambda s: s["initial"].update(q0=[1.0, 0, 0, 0]), "initial.rotvec0: give either initial.q0 or initial.rotvec0"),
     (lambda s: s["reference"].update(kind="spiral"), "reference.kind"),
     (lambda s: s["run"].update(h=-0.1), "run.h"),
     (lambda s: s["controller"].update(k_s=0.0), "controller.k_s"),
