@@ -133,9 +133,10 @@ def build_scenario(spec, name: str | None = None) -> Scenario:
 
 
 def default_controllers(kind: str) -> tuple:
-    from ..baselines import SPACECRAFT_CONTROLLERS, UNICYCLE_CONTROLLERS
+    """The controllers of a system, in table order (geosmc.baselines.CONTROLLERS)."""
+    from ..baselines import CONTROLLERS
 
-    return SPACECRAFT_CONTROLLERS if kind == "spacecraft" else UNICYCLE_CONTROLLERS
+    return tuple(CONTROLLERS[kind])
 
 
 GAIN_RULES = ("rate", "peak")
@@ -143,10 +144,11 @@ GAIN_RULES = ("rate", "peak")
 
 def make_controllers(sc: Scenario, names=None, gain_rule: str = "rate") -> dict:
     """name -> law, with the baselines' gains from the matching rule (geosmc.baselines.gains): "rate" (default, the
-    same local decay rates) or "peak" (the same peak torque on this scenario, geosmc.baselines.gains.PEAK_RULE)."""
+    same local decay rates) or "peak" (the same peak torque on this scenario, geosmc.baselines.gains.PEAK_RULE).
+    The baselines are geosmc.baselines.CONTROLLERS[sc.kind], built on sc.system (the controllers' model)."""
     if gain_rule not in GAIN_RULES:
         raise ValueError(f"gain_rule: must be one of {', '.join(GAIN_RULES)}, got {gain_rule!r}")
-    from ..baselines import (KanayamaTracking, MRPFeedback, QuaternionSlidingMode, SamsonTracking)
+    from ..baselines import CONTROLLERS
     from ..baselines import gains as rule
     from ..control import SlidingModeGains, SlidingModeTracking
     from ..kinematic import SE2LogController, SO3LogController
@@ -162,27 +164,23 @@ def make_controllers(sc: Scenario, names=None, gain_rule: str = "rate") -> dict:
     if sc.kind == "spacecraft":
         geo = SlidingModeTracking(sc.system, SO3LogController(), SlidingModeGains(g["lambda"], g["k_s"], sc.tau_max))
         alpha, beta = rule.spacecraft_budget(geo)
-        family = {"mrp_pd": lambda a: MRPFeedback(sc.system, rule.mrp_gains(sc.system.J, a, beta, sc.tau_max)),
-                  "quaternion_smc": lambda a: QuaternionSlidingMode(
-                      sc.system, rule.quaternion_smc_gains(sc.system.J, a, beta, sc.tau_max))}
+        ctx = {}
     else:
         geo = SlidingModeTracking(sc.system, SE2LogController(g["k_b"], g["k_1"], g["k_2"]),
                                   SlidingModeGains(g["lambda"], g["k_s"], sc.tau_max))
         alpha, beta = g["lambda"], g["k_s"]
-        nu_bar = rule.reference_rms_speed(sc.reference, sc.t_end)
-        family = {"kanayama": lambda a: KanayamaTracking(sc.system, rule.kanayama_gains(a, beta, nu_bar, g["k_1"],
-                                                                                        sc.tau_max)),
-                  "samson": lambda a: SamsonTracking(sc.system, rule.samson_gains(a, beta, nu_bar, g["k_1"],
-                                                                                  sc.tau_max))}
+        ctx = {"nu_bar": rule.reference_rms_speed(sc.reference, sc.t_end), "k_1": g["k_1"]}
+    family = {n: (lambda a, make=make: make(sc.system, a, beta, sc.tau_max, ctx))
+              for n, make in CONTROLLERS[sc.kind].items() if make is not None}
     geo.name = "geometric_smc"
     out = {}
-    if gain_rule == "peak" and any(n != "geometric_smc" for n in names):
+    if gain_rule == "peak" and any(n in family for n in names):
         from .run import peak_torque
 
         window = min(sc.t_end, 10.0) if sc.kind == "unicycle" else sc.t_end
         target = peak_torque(sc, geo, window)
     for n in names:
-        if n == "geometric_smc":
+        if n not in family:
             out[n] = geo
         elif gain_rule == "rate":
             out[n] = family[n](alpha)
