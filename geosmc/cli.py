@@ -320,12 +320,14 @@ def cmd_compare(args) -> int:
     out = compare(spec, names, Path(args.out), t_end=args.compare_t_end, gain_rule=args.gain_rule,
                   backend=args.backend, fmu_dir=fmu_dir)
     print(table_markdown(out["rows"]))
-    print(f"written {Path(args.out) / 'compare.csv'} and {Path(args.out) / 'compare.html'}")
+    print(f"written {Path(args.out) / 'compare.csv'}, {Path(args.out) / 'compare.json'} and "
+          f"{Path(args.out) / 'compare.html'}")
     return 0
 
 
 def _add_compare(sub, spec_args) -> None:
-    c = sub.add_parser("compare", help="geometric SMC vs baselines on one spec: compare.csv, compare.html")
+    c = sub.add_parser("compare", help="geometric SMC vs baselines on one spec, nominal and (when the spec sets "
+                       "robustness inputs) robust: compare.csv, compare.json, compare.html")
     c.add_argument("spec", help="spec TOML path or built-in name (unicycle, spacecraft_slew, spacecraft_track)")
     spec_args(c)
     c.add_argument("--out", required=True)

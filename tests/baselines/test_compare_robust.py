@@ -248,3 +248,18 @@ def test_compare_takes_the_geometric_gains_only():
     spec = load_spec("unicycle", ["controller.kind=smooth_smc"])
     with pytest.raises(SpecError, match=r"^controller\.kind: compare takes the geometric law's gains"):
         build_scenario(spec)
+
+
+def test_one_line_registers_a_controller(monkeypatch):
+    """An entry in geosmc.baselines.CONTROLLERS is all compare needs (Python backend): here MRP PD tuned at half
+    the kinematic rate, whose linearization's slowest pole is then −α/2 (the rule's MRP PD factors as
+    (s + α)(Js + βλ_max(J)), geosmc.baselines.gains)."""
+    from geosmc.baselines import CONTROLLERS, MRPFeedback
+    from geosmc.baselines.gains import mrp_gains
+
+    monkeypatch.setitem(CONTROLLERS["spacecraft"], "mrp_pd_half",
+                        lambda S, a, b, tau_max, ctx: MRPFeedback(S, mrp_gains(S.J, a / 2, b, tau_max)))
+    rows = {r["controller"]: r for r in compare("spacecraft_track", t_end=1.0)["rows"]}
+    assert list(rows) == ["geometric_smc", "mrp_pd", "quaternion_smc", "mrp_pd_half"]
+    assert rows["mrp_pd_half"]["slowest_linear_rate_per_s"] == pytest.approx(
+        rows["mrp_pd"]["slowest_linear_rate_per_s"] / 2, rel=1e-6)
