@@ -158,6 +158,8 @@ def compare(scenario, controllers=None, out_dir=None, *, t_end: float | None = N
     if backend not in ("python", "fmu"):
         raise ValueError(f"backend: must be 'python' or 'fmu', got {backend!r}")
     sc = scenario if isinstance(scenario, Scenario) else build_scenario(scenario, name)
+    if sc.case != "nominal":
+        raise ValueError("scenario: pass the nominal Scenario (build_scenario); compare runs its robust case itself")
     cases = [sc] + ([sc.robust()] if sc.robustness else [])
     # gains from the spec's own horizon, whatever t_end is run; the robust case's from its controllers' model
     laws = {"nominal": make_controllers(sc, controllers, gain_rule)}
