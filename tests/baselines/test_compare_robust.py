@@ -41,6 +41,7 @@ OFF = ["plant.tau_dist_amp=[0.0, 0.0, 0.0]", "plant.orbit_rate=0.0", "plant.fric
        "plant.friction_viscous=[0.0, 0.0, 0.0]", "plant.attitude_noise=0.0", "plant.rate_noise=0.0"]
 D = np.array([2e-3, -1e-3, 1.5e-3])  # N m, constant body torque
 J = np.diag([900.0, 800.0, 600.0])  # kg m², the built-in hub inertia
+SPACECRAFT = ("geometric_smc", "mrp_pd", "quaternion_smc")  # the laws whose static errors are derived here
 JPHI = np.diag([0.0796] * 3)  # kg m², wheel spin inertias
 
 
@@ -81,7 +82,7 @@ def constant_torque_spec():
 
 @pytest.mark.parametrize("backend", ["python", "fmu"])
 def test_robust_rows_rest_at_the_static_error_of_each_law(constant_torque_spec, backend, fmu_dir):
-    out = compare(constant_torque_spec, backend=backend, fmu_dir=fmu_dir)
+    out = compare(constant_torque_spec, SPACECRAFT, backend=backend, fmu_dir=fmu_dir)
     rows = {(r["controller"], r["case"]): r for r in out["rows"]}
     assert sorted(rows) == sorted((c, k) for c in ("geometric_smc", "mrp_pd", "quaternion_smc")
                                   for k in ("nominal", "robust"))
@@ -118,7 +119,7 @@ def test_robust_case_fmu_vs_python_every_controller(fmu_dir):
     assert set(sc.robustness) == {"environment", "sensor", "J_model"}
     rob = sc.robust()
     assert rob.plant is not None and np.allclose(rob.system.J, np.diag([950.0, 760.0, 630.0]))
-    laws = make_controllers(rob.design())
+    laws = make_controllers(rob.design(), SPACECRAFT)
     rob.t_end = 20.0
     for name, law in laws.items():
         assert law.system is rob.system  # tuned on the model
@@ -155,8 +156,8 @@ def test_nominal_rows_do_not_see_the_robustness_inputs(fmu_dir):
                                             "plant.tau_dist=[0.0, 0.0, 0.0]"] + OFF)
     assert build_scenario(plain).robustness == {}
     for backend in ("python", "fmu"):
-        both = compare(spec, t_end=10.0, backend=backend, fmu_dir=fmu_dir)["rows"]
-        ref = compare(plain, t_end=10.0, backend=backend, fmu_dir=fmu_dir)["rows"]
+        both = compare(spec, SPACECRAFT, t_end=10.0, backend=backend, fmu_dir=fmu_dir)["rows"]
+        ref = compare(plain, SPACECRAFT, t_end=10.0, backend=backend, fmu_dir=fmu_dir)["rows"]
         assert [r["case"] for r in both] == ["nominal"] * 3 + ["robust"] * 3
         assert [r["case"] for r in ref] == ["nominal"] * 3
         for a, b in zip(both[:3], ref):
@@ -260,6 +261,6 @@ def test_one_line_registers_a_controller(monkeypatch):
     monkeypatch.setitem(CONTROLLERS["spacecraft"], "mrp_pd_half",
                         lambda S, a, b, tau_max, ctx: MRPFeedback(S, mrp_gains(S.J, a / 2, b, tau_max)))
     rows = {r["controller"]: r for r in compare("spacecraft_track", t_end=1.0)["rows"]}
-    assert list(rows) == ["geometric_smc", "mrp_pd", "quaternion_smc", "mrp_pd_half"]
+    assert list(rows)[-1] == "mrp_pd_half" and list(rows)[:3] == list(SPACECRAFT)
     assert rows["mrp_pd_half"]["slowest_linear_rate_per_s"] == pytest.approx(
         rows["mrp_pd"]["slowest_linear_rate_per_s"] / 2, rel=1e-6)
