@@ -80,8 +80,8 @@ def run_one(sc: Scenario, law, t_end: float | None = None) -> dict:
     t_end = sc.t_end if t_end is None else t_end
     n_steps = int(round(t_end / sc.h))
     logged = StepLog(law)
-    act = sc.actuator()
-    kw = sc.simulate_kwargs(law)
+    kw = {"actuator": sc.actuator(), **sc.simulate_kwargs(law)}  # a robustness input may bring its own actuator
+    act = kw.pop("actuator")
     truth = None
     if kw.get("measurement") is not None:
         truth = kw["measurement"] = TruthLog(kw["measurement"])

@@ -88,7 +88,8 @@ class Scenario:
 
     def simulate_kwargs(self, law) -> dict:
         """geosmc.simulate keyword arguments of this case's robustness inputs for ``law`` (geosmc.scenarios.twins
-        ROBUSTNESS: the same objects ``geosmc simulate`` uses); {} for the nominal case."""
+        ROBUSTNESS: the same objects ``geosmc simulate`` uses; an ``actuator`` among them replaces the nominal one);
+        {} for the nominal case."""
         inputs = self.inputs
         if not inputs:
             return {}
