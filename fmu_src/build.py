@@ -31,11 +31,12 @@ sys.path.insert(0, os.path.join(HERE, "tools"))
 import generate  # noqa: E402
 
 MODELS = ["Spacecraft3RW", "SpacecraftSMC", "AttitudeReference", "Unicycle", "UnicycleSMC", "Lemniscate",
-          "AttitudeSensor"]
+          "AttitudeSensor", "PoseSensor"]
 # the baseline controllers of geosmc.baselines (issue 11), built by default too; their tests: tests/baselines
 BASELINE_MODELS = ["SpacecraftMRPFeedback", "SpacecraftQuaternionSMC", "UnicycleKanayama", "UnicycleSamson"]
 COMMON = os.path.join(HERE, "common")
-COMMON_HEADERS = ["model.h", "instance.h", "cs_solver.h", "so3.h", "se2.h", "spacecraft_inertia.h", "unicycle_tracking.h"]
+COMMON_HEADERS = ["model.h", "instance.h", "cs_solver.h", "so3.h", "se2.h", "spacecraft_inertia.h", "unicycle_tracking.h",
+                  "noise.h"]
 COMMON_SOURCES = ["instance.c", "cs_solver.c"]
 CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-fvisibility=hidden", "-fPIC", "-shared"]
 PLATFORM = "linux64"

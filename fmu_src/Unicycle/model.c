@@ -3,7 +3,9 @@
  *   A = [[-rho/2, -rho/2], [0, 0], [-rho/(2d), rho/(2d)]],  xi = (nu, 0, omega) = -A sigma_dot
  *   nu = rho/2 (sigma_dot1 + sigma_dot2),  omega = rho/(2d) (sigma_dot1 - sigma_dot2)
  *   Ibar = diag(mu, mu, J_R),  Mbar = J_sigma I_2 + A^T Ibar A
- *   sigma_ddot = Mbar^{-1} tau,  x_dot = nu cos(theta), y_dot = nu sin(theta), theta_dot = omega
+ *   sigma_ddot = Mbar^{-1} tau_applied,  x_dot = nu cos(theta), y_dot = nu sin(theta), theta_dot = omega
+ *   tau_applied_i = clip(tau_i, -tau_max, tau_max) when tau_max > 0, else tau_i (wheel motor torque
+ *   limit, an actuator limit the controller does not know; 0 = off, the default: bitwise the input)
  * States: x, y, theta (not wrapped), sigma[1..2], sigma_dot[1..2]; initial values from the
  * parameters x0, y0, theta0, sigma0[1..2], sigma_dot0[1..2].
  */
@@ -21,6 +23,10 @@ int model_check_parameters(ModelInstance *M) {
             LOG_ERROR(M, "parameter %s must be > 0 (got %g)", REAL_NAME[vr[k]], M->r[vr[k]]);
             bad = 1;
         }
+    if (!(M->r[VR_tau_max] >= 0.0)) {
+        LOG_ERROR(M, "parameter tau_max must be >= 0 (0 = off, got %g)", M->r[VR_tau_max]);
+        bad = 1;
+    }
     if (!bad) {
         /* derived: Mbar = [[m11, m12], [m12, m11]] must be invertible in floating point (cond <= 1e8) */
         double mu = M->r[VR_mu], JR = M->r[VR_J_R], Js = M->r[VR_J_sigma], rho = M->r[VR_rho], d = M->r[VR_d];
@@ -56,9 +62,15 @@ void model_initialize(ModelInstance *M) {
 int model_evaluate(ModelInstance *M) {
     double rho = M->r[VR_rho], d = M->r[VR_d];
     double s1 = M->r[VR_sigma_dot_1], s2 = M->r[VR_sigma_dot_2], th = M->r[VR_theta];
-    double t1 = M->r[VR_tau_1], t2 = M->r[VR_tau_2];
+    double t1 = M->r[VR_tau_1], t2 = M->r[VR_tau_2], tmax = M->r[VR_tau_max];
     const double *Mi = &M->aux[AUX_MINV];
     double nu = 0.5 * rho * (s1 + s2), om = 0.5 * rho / d * (s1 - s2);
+    if (tmax > 0.0) {
+        if (t1 > tmax) t1 = tmax; else if (t1 < -tmax) t1 = -tmax;
+        if (t2 > tmax) t2 = tmax; else if (t2 < -tmax) t2 = -tmax;
+    }
+    M->r[VR_tau_applied_1] = t1;
+    M->r[VR_tau_applied_2] = t2;
     M->r[VR_nu] = nu;
     M->r[VR_omega] = om;
     M->r[VR_der_x] = nu * cos(th);

@@ -10,7 +10,7 @@ from pathlib import Path
 # every FMU the package builds and exports: the closed loops' plants, controllers, references and sensor, then the
 # baseline controllers of geosmc.baselines (fmu_src/build.py's MODELS + BASELINE_MODELS; tests/export checks it)
 MODELS = ("Spacecraft3RW", "SpacecraftSMC", "AttitudeReference", "Unicycle", "UnicycleSMC", "Lemniscate",
-          "AttitudeSensor", "SpacecraftMRPFeedback", "SpacecraftQuaternionSMC", "UnicycleKanayama", "UnicycleSamson")
+          "AttitudeSensor", "PoseSensor", "SpacecraftMRPFeedback", "SpacecraftQuaternionSMC", "UnicycleKanayama", "UnicycleSamson")
 _SKIP_DIRS = {"fuzz", "__pycache__"}
 
 
