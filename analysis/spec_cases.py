@@ -15,6 +15,10 @@ def case_from_spec(spec, *, quick: bool = True, progress: bool = False) -> dict:
     """One analysis case for a resolved ``geosmc.spec.Spec``: poles, measured and bound rates, verdict."""
     c = spec["controller"]
     p = spec["plant"]
+    if spec.kind == "unicycle":  # the physical parameters only (not tau_max, the sensor noise)
+        from geosmc.spec.unicycle import plant_parameters
+
+        p = plant_parameters(spec)
     if spec.kind == "spacecraft":
         case = analyze_spacecraft(np.asarray(p["J"]), np.asarray(p["Js"]), lambda_=c["lambda"], k_s=c["k_s"],
                                   label=spec.name)

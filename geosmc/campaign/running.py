@@ -28,8 +28,8 @@ class RunTimeout(Exception):
 
 
 def _cosim(kind: str, fmu_dir: str, sensor: bool = False):
-    """The open co-simulation of ``kind`` (with the AttitudeSensor FMU when ``sensor``) for this worker thread
-    (loaded on first use, reused after)."""
+    """The open co-simulation of ``kind`` (with its sensor FMU, AttitudeSensor or PoseSensor, when ``sensor``) for
+    this worker thread (loaded on first use, reused after)."""
     cache = getattr(_local, "sims", None)
     if cache is None:
         cache = _local.sims = {}
@@ -38,7 +38,7 @@ def _cosim(kind: str, fmu_dir: str, sensor: bool = False):
     if sim is None:
         from ..cosim import spacecraft_cosim, unicycle_cosim
 
-        sim = (spacecraft_cosim(fmu_dir, sensor=sensor) if kind == "spacecraft" else unicycle_cosim(fmu_dir)).open()
+        sim = (spacecraft_cosim if kind == "spacecraft" else unicycle_cosim)(fmu_dir, sensor=sensor).open()
         cache[key] = sim
         _local.loads = getattr(_local, "loads", 0) + 1
     return sim
@@ -91,8 +91,7 @@ def run_sample(spec_data: dict, s: Sample, fmu_dir: str) -> dict:
     row = {"sample": s.index, **s.inputs}
     n_steps = int(round(s.data["run"]["t_end"] / s.data["run"]["h"]))
     stride = max(1, -(-n_steps // (MAX_RECORDS - 1)))
-    p = s.data["plant"]
-    sensor = kind == "spacecraft" and (p.get("attitude_noise", 0.0) > 0 or p.get("rate_noise", 0.0) > 0)
+    sensor = system_module(view).sensor(view) is not None
     try:
         sim = _Timed(_cosim(kind, fmu_dir, sensor), s.data["campaign"]["run_timeout"])
         res = system_module(view).simulate_fmu(view, fmu_dir, sim=sim, n_out=None, stride=stride)
@@ -153,7 +152,10 @@ def metrics(kind: str, data: dict, res) -> dict:
         lim = (np.max(np.abs(wheel[:-1]), axis=1) >= p["phi_dot_max"]) if p["phi_dot_max"] > 0 else None
         out["wheel_limit_time"] = float(np.sum(dt[lim])) if lim is not None else 0.0
     else:
-        out["saturation_time"] = 0.0  # no torque limit on the unicycle plant (yet)
+        # time at the wheel torque limit: a commanded |τᵢ| ≥ tau_max is applied as ±tau_max (held over [t_j, t_j+1))
+        tmax = data["plant"].get("tau_max", 0.0)
+        sat = (np.max(np.abs(tau[:-1]), axis=1) >= tmax) if tmax > 0 else None
+        out["saturation_time"] = float(np.sum(dt[sat])) if sat is not None else 0.0
         out["final_distance"] = float(math.hypot(res["x"][-1] - res["x_d"][-1], res["y"][-1] - res["y_d"][-1]))
     out["converged"] = bool(err[-1] < data["campaign"]["converged_tol"])
     return out

@@ -191,6 +191,9 @@ def _unicycle(data, camp, seed, index, s: Sample) -> None:
         for k, uk in zip(("mu", "J_R", "J_sigma"), up):
             _set(s, "plant", k, float(data["plant"][k] * (1.0 + uk)), column=k)
     _gains(s, camp, UNICYCLE_GAINS, seed, index)
+    p = data["plant"]
+    if p.get("pose_noise", 0.0) > 0 or p.get("heading_noise", 0.0) > 0:  # each run its own noise sequence
+        _set(s, "plant", "noise_seed", int(rng(seed, index, "noise").integers(0, 2**31 - 1)), column="noise_seed")
     for k in ("x0", "y0", "theta0"):
         s.inputs[k] = float(ini[k])
     xd, yd, thd = reference_start(data)

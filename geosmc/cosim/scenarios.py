@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..systems.spacecraft import J_DEFAULT, JS_DEFAULT
+from ..systems.unicycle import pose_error_fro
 from ..spec.defaults import kinematic_keys as _kinematic_keys
 from ..spec.defaults import merge_gains as _gains
 from ..spec.defaults import paper_defaults as _paper_defaults
@@ -36,22 +37,32 @@ def _strip(res, inst) -> dict:
 
 
 # ------------------------------------------------------------------------------------------------ unicycle
-def unicycle_cosim(fmu_dir=None, loop: str = "auto") -> CoSimulation:
+def unicycle_cosim(fmu_dir=None, loop: str = "auto", sensor: bool = False) -> CoSimulation:
     """Lemniscate → UnicycleSMC ⇄ Unicycle, not yet loaded: ``open()`` it (or use ``with``) and pass it to
-    ``unicycle_fmu(sim=...)`` to reuse the loaded FMUs over many runs (loop: see ``CoSimulation``)."""
+    ``unicycle_fmu(sim=...)`` to reuse the loaded FMUs over many runs (loop: see ``CoSimulation``). sensor: the
+    controller reads x, y, θ through the PoseSensor FMU (seeded measurement noise) instead of directly (σ̇ is read
+    directly either way)."""
     fmus = {"Lemniscate": _fmu(fmu_dir, "Lemniscate"), "UnicycleSMC": _fmu(fmu_dir, "UnicycleSMC"),
             "Unicycle": _fmu(fmu_dir, "Unicycle")}
     conns = [(f"Lemniscate.{v}", f"UnicycleSMC.{v}")
              for v in ("x_d", "y_d", "theta_d", "nu_d", "omega_d", "nu_d_dot", "omega_d_dot")]
-    conns += [(f"Unicycle.{v}", f"UnicycleSMC.{v}") for v in ("x", "y", "theta", "sigma_dot")]
+    if sensor:
+        fmus["PoseSensor"] = _fmu(fmu_dir, "PoseSensor")
+        conns += [(f"Unicycle.{v}", f"PoseSensor.{v}") for v in ("x", "y", "theta")]
+        conns += [(f"PoseSensor.{v}_meas", f"UnicycleSMC.{v}") for v in ("x", "y", "theta")]
+        conns += [("Unicycle.sigma_dot", "UnicycleSMC.sigma_dot")]
+    else:
+        conns += [(f"Unicycle.{v}", f"UnicycleSMC.{v}") for v in ("x", "y", "theta", "sigma_dot")]
     conns += [("UnicycleSMC.tau", "Unicycle.tau")]
     return CoSimulation(fmus, conns, loop=loop)
 
 
 def unicycle_parameters(h: float = 1e-3, gains=None, *, x0=None, params: dict | None = None,
                         lemniscate: dict | None = None, h_int: float | None = None, sigma0=(0.0, 0.0),
-                        sigma_dot0=(0.0, 0.0), controller: str = "geometric_smc") -> dict:
-    """The FMU parameters {'Inst.var': value} of ``unicycle_fmu`` (same arguments and defaults)."""
+                        sigma_dot0=(0.0, 0.0), controller: str = "geometric_smc", tau_max: float = 0.0,
+                        sensor: dict | None = None) -> dict:
+    """The FMU parameters {'Inst.var': value} of ``unicycle_fmu`` (same arguments and defaults; the PoseSensor's
+    only when ``sensor`` is given)."""
     from ..spec.unicycle import CONTROLLERS, FMU_KINEMATIC
 
     _, p0, x00, l0 = _paper_defaults()
@@ -65,6 +76,12 @@ def unicycle_parameters(h: float = 1e-3, gains=None, *, x0=None, params: dict | 
     P.update({"Unicycle.x0": x0[0], "Unicycle.y0": x0[1], "Unicycle.theta0": x0[2], "Unicycle.h_int": h_int})
     if any(sigma0) or any(sigma_dot0):  # FMU parameters sigma0, sigma_dot0 (set only when used)
         P.update({"Unicycle.sigma0": list(sigma0), "Unicycle.sigma_dot0": list(sigma_dot0)})
+    if tau_max:  # the plant's wheel torque limit (start value 0 = off; set only when used)
+        P["Unicycle.tau_max"] = tau_max
+    if sensor is not None:
+        P.update({"PoseSensor.seed": int(sensor.get("seed", 0)), "PoseSensor.h": h,
+                  "PoseSensor.sigma_p": sensor.get("sigma_p", 0.0),
+                  "PoseSensor.sigma_theta": sensor.get("sigma_theta", 0.0)})
     if controller != "geometric_smc":  # the Integer parameter kinematic (start value 1) is set only when used
         P["UnicycleSMC.kinematic"] = FMU_KINEMATIC[controller]
     for k in CONTROLLERS[controller]:  # the spec's names are the FMU's
@@ -75,7 +92,8 @@ def unicycle_parameters(h: float = 1e-3, gains=None, *, x0=None, params: dict | 
 def unicycle_fmu(t_end: float = 200.0, h: float = 1e-3, gains=None, fmu_dir=None, n_out: int | None = 4001,
                  *, x0=None, params: dict | None = None, lemniscate: dict | None = None,
                  h_int: float | None = None, stride: int | None = None, sigma0=(0.0, 0.0), sigma_dot0=(0.0, 0.0),
-                 loop: str = "auto", sim: CoSimulation | None = None, controller: str = "geometric_smc"):
+                 loop: str = "auto", sim: CoSimulation | None = None, controller: str = "geometric_smc",
+                 tau_max: float = 0.0, sensor: dict | None = None):
     """The paper's unicycle scenario (Table 1; λ = 1.5, k_s = 2.2, k_b = 10, k₁ = 0.01, k₂ = 0.1;
     (x0, y0, θ0) = (−1, −1, −π/4) m, m, rad; σ̇(0) = 0) at communication step h (s).
 
@@ -87,6 +105,12 @@ def unicycle_fmu(t_end: float = 200.0, h: float = 1e-3, gains=None, fmu_dir=None
     sigma0 (rad), sigma_dot0 (rad/s): initial wheel angles and rates. Defaults: the built-in ``unicycle`` spec.
     loop: the master's step loop ('auto', 'native', 'python'). sim: an open ``unicycle_cosim`` to reuse (its FMUs
     and loop are used; fmu_dir and loop are then ignored).
+    tau_max: the plant's wheel torque limit, N m per wheel (0 = off; the controller does not know it: ``tau`` is its
+    command, the plant applies it clipped to ±tau_max). sensor: {seed, sigma_p (m), sigma_theta (rad)}: the
+    controller measures the pose through the PoseSensor FMU (noise sampled every h; ``sim`` must then be a
+    ``unicycle_cosim(sensor=True)``); ``pose_error_fro`` is then the true pose's error (from the plant's and the
+    reference's outputs), ``pose_error_fro_measured`` the controller's, and ``x_meas``, ``y_meas``, ``theta_meas``
+    are recorded.
     """
     _, p0, x00, l0 = _paper_defaults()
     g = _unicycle_gains(controller, gains)
@@ -95,8 +119,9 @@ def unicycle_fmu(t_end: float = 200.0, h: float = 1e-3, gains=None, fmu_dir=None
     x0 = x00 if x0 is None else x0
     h_int = min(h, 1e-3) if h_int is None else h_int
     P = unicycle_parameters(h, gains, x0=x0, params=params, lemniscate=lemniscate, h_int=h_int, sigma0=sigma0,
-                            sigma_dot0=sigma_dot0, controller=controller)
-    raw = (sim or unicycle_cosim(fmu_dir, loop)).run(t_end, h, n_out=n_out, stride=stride, parameters=P)
+                            sigma_dot0=sigma_dot0, controller=controller, tau_max=tau_max, sensor=sensor)
+    raw = (sim or unicycle_cosim(fmu_dir, loop, sensor=sensor is not None)).run(t_end, h, n_out=n_out,
+                                                                                stride=stride, parameters=P)
     plant, ctl, ref = _strip(raw, "Unicycle"), _strip(raw, "UnicycleSMC"), _strip(raw, "Lemniscate")
     tau = ctl["tau"]
     series = {
@@ -111,9 +136,16 @@ def unicycle_fmu(t_end: float = 200.0, h: float = 1e-3, gains=None, fmu_dir=None
     series["theta"] = np.arctan2(np.sin(plant["theta"]), np.cos(plant["theta"]))
     for k, v in ref.items():
         series[k] = v
+    if sensor is not None:
+        meas = _strip(raw, "PoseSensor")
+        for k in ("x_meas", "y_meas", "theta_meas"):
+            series[k] = meas[k]
+        series["pose_error_fro_measured"] = series["pose_error_fro"]
+        series["pose_error_fro"] = pose_error_fro(plant["x"], plant["y"], plant["theta"], ref["x_d"], ref["y_d"],
+                                                  ref["theta_d"])
     raw.series = series
     raw.meta.update({"system": "Unicycle", "scenario": "unicycle_lemniscate", "params": par, "lemniscate": lem,
-                     "x0": list(x0), "h_int": h_int,
+                     "x0": list(x0), "h_int": h_int, "tau_max": tau_max, "sensor": sensor,
                      "gains": {"lambda": g["lambda"], "k_s": g["k_s"], "tau_max": 0.0}, "controller": controller,
                      "kinematic": {k: g[k] for k in _kinematic_keys(controller)}})
     return raw

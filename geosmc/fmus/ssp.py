@@ -60,7 +60,8 @@ def spec_parameters(spec) -> dict:
         kw, r = U.runner_kwargs(spec), spec["reference"]
         P = unicycle_parameters(kw["h"], kw["gains"], x0=kw["x0"], params=kw["params"],
                                 lemniscate={k: r[k] for k in ("a_x", "w_x", "a_y", "w_y")},
-                                h_int=spec["run"]["h_int"], sigma0=kw["sigma0"], sigma_dot0=kw["sigma_dot0"])
+                                h_int=spec["run"]["h_int"], sigma0=kw["sigma0"], sigma_dot0=kw["sigma_dot0"],
+                                tau_max=kw["tau_max"])
         P.setdefault("Unicycle.sigma0", list(kw["sigma0"]))          # always in the set (the map omits zeros)
         P.setdefault("Unicycle.sigma_dot0", list(kw["sigma_dot0"]))
         return P

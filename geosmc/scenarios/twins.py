@@ -14,16 +14,21 @@ from ..systems.spacecraft import J_DEFAULT, JS_DEFAULT
 def unicycle_python(t_end: float = 20.0, h: float = 1e-3, gains=None, n_out: int = 2001, *, x0=None,
                     params: dict | None = None, lemniscate: dict | None = None, plant_integrator: str = "rk4",
                     substep: float | None = None, delay_steps: int = 0, reference=None, sigma0=(0.0, 0.0),
-                    sigma_dot0=(0.0, 0.0), progress: bool = False, controller: str = "geometric_smc"):
+                    sigma_dot0=(0.0, 0.0), progress: bool = False, controller: str = "geometric_smc",
+                    tau_max: float = 0.0, sensor: dict | None = None):
     """The same problem on geosmc's Python simulator in sampled-data mode (ZOH at h). reference: any SE(2)
     reference object (default: the lemniscate with ``lemniscate`` parameters). controller, gains: as in
-    ``unicycle_fmu`` (smooth_smc: SlidingModeTracking with SE2SmoothController)."""
+    ``unicycle_fmu`` (smooth_smc: SlidingModeTracking with SE2SmoothController). tau_max (N m, 0 = off;
+    ``wheel_torque_limit``) and sensor ({seed, sigma_p m, sigma_theta rad}: ``PoseSensorNoise`` sampled every h) as
+    in ``unicycle_fmu``; with a sensor ``pose_error_fro`` is the true pose's error and ``pose_error_fro_measured``
+    the law's, as there."""
     from ..control import SlidingModeGains, SlidingModeTracking
     from ..lie import SE2
     from ..references import Lemniscate
     from ..simulate.simulator import InitialState, simulate
     from ..spec.unicycle import kinematic_controller
     from ..systems import Unicycle
+    from ..systems.unicycle import PoseSensorNoise, pose_error_fro, wheel_torque_limit
 
     _, p0, x00, l0 = paper_defaults()
     g = unicycle_gains(controller, gains)
@@ -33,10 +38,21 @@ def unicycle_python(t_end: float = 20.0, h: float = 1e-3, gains=None, n_out: int
     ref = Lemniscate(**dict(l0, **(lemniscate or {}))) if reference is None else reference
     x0 = x00 if x0 is None else x0
     ic = InitialState(SE2.from_pose(*x0), np.asarray(sigma0, float), np.asarray(sigma_dot0, float), np.zeros(0))
+    noise = None if sensor is None else PoseSensorNoise(int(sensor.get("seed", 0)), sensor.get("sigma_p", 0.0),
+                                                        sensor.get("sigma_theta", 0.0), h)
     res = simulate(law, ref, ic, t_end, n_out=n_out, sample_time=h, plant_integrator=plant_integrator,
                    substep=min(h, 1e-3) if substep is None else substep, delay_steps=delay_steps,
-                   progress=progress)
+                   progress=progress, actuator=wheel_torque_limit(tau_max) if tau_max > 0 else None,
+                   measurement=noise)
+    if noise is not None:  # the law's diagnostics are of the measured pose; the true pose's error as the FMU run's
+        poses = np.array([SE2.to_pose(ref(t).g_d) for t in res.t])
+        meas = np.array([noise.measure(t, x, y, th) for t, x, y, th in zip(res.t, res["x"], res["y"], res["theta"])])
+        res.series["pose_error_fro_measured"] = res.series["pose_error_fro"]
+        res.series["pose_error_fro"] = pose_error_fro(res["x"], res["y"], res["theta"], *poses.T)
+        for k, col in zip(("x_meas", "y_meas", "theta_meas"), meas.T):
+            res.series[k] = col
     res.meta["controller"] = controller
+    res.meta.update(tau_max=tau_max, sensor=sensor)
     return res
 
 

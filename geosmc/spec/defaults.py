@@ -18,7 +18,9 @@ def _paper_defaults_cached() -> tuple:
     gains = {k: s["controller"][k] for k in ("lambda", "k_s", "k_b", "k_1", "k_2")}
     x0 = (s["initial"]["x0"], s["initial"]["y0"], s["initial"]["theta0"])
     lem = {k: s["reference"][k] for k in ("a_x", "w_x", "a_y", "w_y")}
-    return gains, dict(s["plant"]), x0, lem
+    from .unicycle import PHYSICAL
+
+    return gains, {k: s["plant"][k] for k in PHYSICAL}, x0, lem
 
 
 def paper_defaults() -> tuple:

@@ -58,6 +58,20 @@ def integer(lo: int):
     return check
 
 
+def seed31():
+    """A noise seed: an integer in [0, 2³¹ − 1] (the sensor FMUs' Integer parameter ``seed``)."""
+    base = integer(0)
+
+    def check(key, v):
+        v = base(key, v)
+        if v > 2**31 - 1:
+            raise SpecError(f"{key}: must be ≤ 2147483647 (2^31 − 1), got {v}")
+        return v
+
+    check.doc = "integer in [0, 2^31 − 1]"
+    return check
+
+
 def array(shape: tuple, elem=None):
     """A nested list of numbers of the given shape (returned as a list of floats, nested like the input)."""
     elem = elem or real()

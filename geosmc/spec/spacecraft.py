@@ -21,18 +21,10 @@ from __future__ import annotations
 import numpy as np
 
 from .common import builtin_tables, check_kind, check_run
-from .fields import SpecError, array, integer, nonnegative, nonzero_vector, positive, real, rotation3, spd3
+from .fields import SpecError, array, nonnegative, nonzero_vector, positive, real, rotation3, seed31, spd3
 from .load import check_table
 
 _SLEW = builtin_tables("spacecraft_slew")
-
-
-def _seed31(key, v):
-    """An integer in [0, 2^31 − 1] (the AttitudeSensor FMU's Integer seed)."""
-    v = integer(0)(key, v)
-    if v > 2**31 - 1:
-        raise SpecError(f"{key}: must be ≤ 2147483647 (2^31 − 1), got {v}")
-    return v
 _TRACK = builtin_tables("spacecraft_track")
 
 PLANT = {
@@ -50,7 +42,7 @@ PLANT = {
     # sensor noise (the AttitudeSensor FMU between plant and controller when one is > 0)
     "attitude_noise": (real(0.0, 10.0), _SLEW["plant"].get("attitude_noise", 0.0)),
     "rate_noise": (nonnegative(), _SLEW["plant"].get("rate_noise", 0.0)),
-    "noise_seed": (_seed31, _SLEW["plant"].get("noise_seed", 0)),
+    "noise_seed": (seed31(), _SLEW["plant"].get("noise_seed", 0)),
 }
 ENVIRONMENT = ("tau_dist", "tau_dist_amp", "tau_dist_freq", "orbit_rate", "friction_coulomb", "friction_viscous")
 CONTROLLERS = {

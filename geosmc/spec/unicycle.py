@@ -2,7 +2,12 @@
 
 Tables and keys (SI units):
 
-- ``[plant]`` ``mu`` (kg), ``J_R`` (kg m²), ``J_sigma`` (kg m²), ``rho`` (m), ``d`` (m), all > 0
+- ``[plant]`` ``mu`` (kg), ``J_R`` (kg m²), ``J_sigma`` (kg m²), ``rho`` (m), ``d`` (m), all > 0; robustness
+  inputs (what the plant has and the controller does not know; 0 = off, the default): ``tau_max`` (N m per wheel,
+  ≥ 0: the applied wheel torques are the commands clipped to [−tau_max, tau_max], the Unicycle FMU's parameter),
+  ``pose_noise`` (m, ≥ 0: standard deviation of the measured x and y, each), ``heading_noise`` (rad, [0, 10]: of
+  the measured θ), ``noise_seed`` (integer in [0, 2³¹ − 1]): the controller reads (x, y, θ) through the PoseSensor
+  FMU (seeded, one sample per step h; ``geosmc.systems.unicycle.PoseSensorNoise`` in Python) when a noise is > 0
 - ``[controller]`` ``kind = "geometric_smc"`` (the paper's, the default): ``lambda`` (1/s), ``k_s`` (1/s), ``k_b``
   (> 2), ``k_1`` (1/m², weight of ‖z‖²/2 in V_SE(2)), ``k_2`` (weight of β²/2), all > 0 |
   ``"smooth_smc"`` (the same Thm 4.2 law with ``geosmc.kinematic.SE2SmoothController``, not in the paper):
@@ -22,12 +27,19 @@ import inspect
 import numpy as np
 
 from .common import builtin_tables, check_kind, check_run
-from .fields import SpecError, array, positive, real
+from .fields import SpecError, array, nonnegative, positive, real, seed31
 from .load import check_table
 
 _PAPER = builtin_tables("unicycle")
 
-PLANT = {k: (positive(), _PAPER["plant"][k]) for k in ("mu", "J_R", "J_sigma", "rho", "d")}
+PHYSICAL = ("mu", "J_R", "J_sigma", "rho", "d")  # the Unicycle model's (and the controller's) parameters
+PLANT = {k: (positive(), _PAPER["plant"][k]) for k in PHYSICAL}
+PLANT.update({  # robustness inputs, 0 = off (absent from the paper's spec: its run is unchanged)
+    "tau_max": (nonnegative(), _PAPER["plant"].get("tau_max", 0.0)),
+    "pose_noise": (nonnegative(), _PAPER["plant"].get("pose_noise", 0.0)),
+    "heading_noise": (real(0.0, 10.0), _PAPER["plant"].get("heading_noise", 0.0)),
+    "noise_seed": (seed31(), _PAPER["plant"].get("noise_seed", 0)),
+})
 # spec key (= UnicycleSMC FMU parameter) -> SE2SmoothController argument
 SMOOTH_ARGS = {"smooth_k_1": "k_1", "smooth_k_2": "k_2", "k_12": "k_12", "c_nu": "c_nu", "c_omega": "c_omega"}
 
@@ -139,8 +151,23 @@ def runner_kwargs(spec) -> dict:
     ini, run = spec["initial"], spec["run"]
     return {"t_end": run["t_end"], "h": run["h"], "gains": gains(spec), "controller": spec["controller"]["kind"],
             "n_out": run["n_out"],
-            "x0": (ini["x0"], ini["y0"], ini["theta0"]), "params": dict(spec["plant"]),
-            "sigma0": ini["sigma0"], "sigma_dot0": ini["sigma_dot0"]}
+            "x0": (ini["x0"], ini["y0"], ini["theta0"]), "params": plant_parameters(spec),
+            "sigma0": ini["sigma0"], "sigma_dot0": ini["sigma_dot0"],
+            "tau_max": spec["plant"].get("tau_max", 0.0), "sensor": sensor(spec)}
+
+
+def plant_parameters(spec) -> dict:
+    """The physical parameters (``PHYSICAL``: mu, J_R, J_sigma, rho, d) shared by the plant and the controller."""
+    return {k: spec["plant"][k] for k in PHYSICAL}
+
+
+def sensor(spec):
+    """The PoseSensor's parameters {seed, sigma_p (m), sigma_theta (rad)} when a noise is on, else None (the
+    controller reads the plant's pose directly)."""
+    p = spec["plant"]
+    if not (p.get("pose_noise", 0.0) > 0 or p.get("heading_noise", 0.0) > 0):
+        return None
+    return {"seed": p["noise_seed"], "sigma_p": p["pose_noise"], "sigma_theta": p["heading_noise"]}
 
 
 def simulate_python(spec, **kw):

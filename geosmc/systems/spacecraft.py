@@ -140,16 +140,6 @@ class SpacecraftEnvironment:
         return np.asarray(tau, float) - self.friction(rdot) - self.system._A.T @ text, text
 
 
-_MASK = (1 << 64) - 1
-_GOLDEN = 0x9E3779B97F4A7C15
-
-
-def _mix64(z: int) -> int:
-    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _MASK
-    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _MASK
-    return z ^ (z >> 31)
-
-
 class AttitudeSensorNoise:
     """The AttitudeSensor FMU's measurement in Python (same generator, see fmu_src/AttitudeSensor/model.c):
     R_meas = R exp(hat(sigma_R n₀₋₂)), Ω_meas = Ω + sigma_Omega n₃₋₅, with the six standard normals a function of
@@ -159,16 +149,9 @@ class AttitudeSensorNoise:
         self.seed, self.sigma_R, self.sigma_Omega, self.h = int(seed), float(sigma_R), float(sigma_Omega), float(h)
 
     def normals(self, t: float) -> np.ndarray:
-        import math
+        from .noise import counter_normals
 
-        k = math.floor(t / self.h + 0.5)
-        z0 = _mix64(_mix64((self.seed & 0xFFFFFFFF) + _GOLDEN & _MASK) ^ (k & _MASK))
-        u = [(float(_mix64((z0 + (j + 1) * _GOLDEN) & _MASK) >> 11) + 1.0) * 2.0 ** -53 for j in range(6)]
-        n = []
-        for j in range(3):
-            r, a = math.sqrt(-2.0 * math.log(u[2 * j])), 2.0 * math.pi * u[2 * j + 1]
-            n += [r * math.cos(a), r * math.sin(a)]
-        return np.array(n)
+        return counter_normals(self.seed, t, self.h, 6)
 
     def measure(self, t: float, R, Omega) -> tuple:
         if not (self.sigma_R > 0 or self.sigma_Omega > 0):

@@ -66,3 +66,55 @@ class Unicycle(ConstantReducedSystem):
         return {"x": g[0, 2], "y": g[1, 2], "theta": float(np.arctan2(g[1, 0], g[0, 0])),
                 "sigma": np.asarray(r, float).copy(), "sigma_dot": np.asarray(rdot, float).copy(),
                 "nu": xi[0], "omega": xi[2]}
+
+
+def wheel_torque_limit(tau_max: float):
+    """The Unicycle FMU's wheel motor limit (an actuator the controller does not know): each applied torque is
+    τᵢ clipped to [−tau_max, tau_max] (N m, > 0). For ``ClosedLoop``'s ``actuator``."""
+    tau_max = positive("tau_max", tau_max)
+
+    def act(tau, sigma_dot):
+        return np.clip(np.asarray(tau, dtype=float), -tau_max, tau_max)
+
+    return act
+
+
+class PoseSensorNoise:
+    """The PoseSensor FMU's measurement in Python (same generator, ``geosmc.systems.noise``; see
+    fmu_src/PoseSensor/model.c): x_meas = x + sigma_p n₀, y_meas = y + sigma_p n₁ (m), θ_meas = θ + sigma_theta n₂
+    (rad), the three standard normals a function of (seed, k = ⌊t/h + ½⌋) only. For ``ClosedLoop``'s
+    ``measurement``: the law sees the measured pose and the true wheel rates."""
+
+    def __init__(self, seed: int = 0, sigma_p: float = 0.0, sigma_theta: float = 0.0, h: float = 1e-3):
+        self.seed, self.sigma_p, self.sigma_theta, self.h = int(seed), float(sigma_p), float(sigma_theta), float(h)
+
+    def normals(self, t: float) -> np.ndarray:
+        from .noise import counter_normals
+
+        return counter_normals(self.seed, t, self.h, 3)
+
+    def measure(self, t: float, x: float, y: float, theta: float) -> tuple:
+        """(x_meas, y_meas, theta_meas): m, m, rad."""
+        if not (self.sigma_p > 0 or self.sigma_theta > 0):
+            return x, y, theta
+        n = self.normals(t)
+        if self.sigma_p > 0:
+            x, y = x + self.sigma_p * n[0], y + self.sigma_p * n[1]
+        if self.sigma_theta > 0:
+            theta = theta + self.sigma_theta * n[2]
+        return x, y, theta
+
+    def __call__(self, t, plant, law_system, g, r, rdot, p) -> tuple:
+        """(g, p) the law sees: the measured pose (no momentum on the unicycle)."""
+        x, y, theta = SE2.to_pose(g)
+        return SE2.from_pose(*self.measure(t, x, y, theta)), p
+
+
+def pose_error_fro(x, y, theta, x_d, y_d, theta_d):
+    """‖I₃ − G_e‖_F of G_e = G_d⁻¹G on SE(2) (the law's ``pose_error_fro``) from the poses (m, rad; arrays):
+    I − G_e = [[1 − cos e, sin e, −t], [−sin e, 1 − cos e, ·], 0] with e = θ − θ_d and ‖t‖ = ‖p − p_d‖ (a
+    rotation keeps the norm), so ‖I − G_e‖_F² = 4(1 − cos e) + (x − x_d)² + (y − y_d)² (1 − cos e = 2 sin²(e/2))."""
+    e = np.asarray(theta, float) - np.asarray(theta_d, float)
+    dx, dy = np.asarray(x, float) - np.asarray(x_d, float), np.asarray(y, float) - np.asarray(y_d, float)
+    s = np.sin(0.5 * e)
+    return np.sqrt(8.0 * s * s + dx * dx + dy * dy)
