@@ -18,12 +18,16 @@ def unicycle_contract(s, smooth):
     p, c, r, i = s["plant"], s["controller"], s["reference"], s["initial"]
     sc = smooth["controller"]
     assert c["kind"] == "geometric_smc" and (sc["lambda"], sc["k_s"]) == (c["lambda"], c["k_s"])
+    phys = {k: p[k] for k in ("mu", "J_R", "J_sigma", "rho", "d")}
     return {
-        "Unicycle": {**p, "x0": i["x0"], "y0": i["y0"], "theta0": i["theta0"], "sigma0": i["sigma0"],
-                     "sigma_dot0": i["sigma_dot0"], "h_int": s["run"]["h_int"]},
-        "UnicycleSMC": {**p, **{k: c[k] for k in ("lambda", "k_s", "k_b", "k_1", "k_2")}, "kinematic": 1,
+        "Unicycle": {**phys, "x0": i["x0"], "y0": i["y0"], "theta0": i["theta0"], "sigma0": i["sigma0"],
+                     "sigma_dot0": i["sigma_dot0"], "h_int": s["run"]["h_int"], "tau_max": p["tau_max"]},
+        "UnicycleSMC": {**phys, **{k: c[k] for k in ("lambda", "k_s", "k_b", "k_1", "k_2")}, "kinematic": 1,
                         **{k: sc[k] for k in ("smooth_k_1", "smooth_k_2", "k_12", "c_nu", "c_omega")}},
         "Lemniscate": {k: r[k] for k in ("a_x", "w_x", "a_y", "w_y")},
+        # the pose sensor of the noisy loop (plant.pose_noise, heading_noise, noise_seed; 0 = off), sampled every h
+        "PoseSensor": {"sigma_p": p["pose_noise"], "sigma_theta": p["heading_noise"], "seed": p["noise_seed"],
+                       "h": s["run"]["h"]},
     }
 
 

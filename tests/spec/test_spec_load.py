@@ -88,7 +88,9 @@ def test_builtins_load_and_are_the_documented_scenarios():
                                "spacecraft_track", "unicycle", "unicycle_grid"]
     u = load_spec("unicycle")
     # Table 1 of the paper and the gains of its simulation (Section 5.2)
-    assert u["plant"] == {"mu": 3.0, "J_R": 0.025, "J_sigma": 6e-5, "rho": 0.05, "d": 0.165}
+    # (and the robustness inputs off: no wheel torque limit, no pose noise)
+    assert u["plant"] == {"mu": 3.0, "J_R": 0.025, "J_sigma": 6e-5, "rho": 0.05, "d": 0.165,
+                          "tau_max": 0.0, "pose_noise": 0.0, "heading_noise": 0.0, "noise_seed": 0}
     assert {k: u["controller"][k] for k in ("lambda", "k_s", "k_b", "k_1", "k_2")} == \
         {"lambda": 1.5, "k_s": 2.2, "k_b": 10.0, "k_1": 0.01, "k_2": 0.1}
     assert u["initial"]["theta0"] == -math.pi / 4
@@ -197,7 +199,7 @@ def test_class_defaults_are_the_builtin_specs():
     from geosmc.systems.spacecraft import PHI_DOT_MAX_DEFAULT, TAU_MAX_DEFAULT
     from geosmc.systems.unicycle import TABLE1
 
-    u = load_spec("unicycle")["plant"]
+    u = {k: v for k, v in load_spec("unicycle")["plant"].items() if k in ("mu", "J_R", "J_sigma", "rho", "d")}
     assert TABLE1 == u and Unicycle().params() == u
     s = load_spec("spacecraft_slew")["plant"]
     assert Spacecraft().params() == {"J": s["J"], "Js": s["Js"]}
