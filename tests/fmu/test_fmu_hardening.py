@@ -249,8 +249,8 @@ def test_every_parameter_range_enforced(make, unzipped):
                 inst.init(**{v.name: ok})
                 assert f"parameter {v.name} = " not in inst.messages(), (model, v.name, inst.messages())
     # 44 + UnicycleSMC smooth_k_1, smooth_k_2, k_12, c_nu, c_omega + Spacecraft3RW's robustness inputs tau_dist,
-    # tau_dist_amp, tau_dist_freq, orbit_rate, friction_coulomb, friction_viscous
-    assert checked == 2 * 55
+    # tau_dist_amp, tau_dist_freq, orbit_rate, friction_coulomb, friction_viscous + Unicycle's tau_max
+    assert checked == 2 * 56
 
 
 @pytest.mark.parametrize("model,params", [
