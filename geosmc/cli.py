@@ -354,7 +354,8 @@ def cmd_campaign(args) -> int:
     spec = _load(args.spec, args.set)
     if not spec.data.get("campaign"):
         raise CLIError(f"spec {spec.name!r} has no [campaign] table: add one or --set campaign.KEY=VALUE "
-                       f"(built-in campaigns: spacecraft_almost_global, spacecraft_robust, unicycle_grid)")
+                       f"(built-in campaigns: spacecraft_almost_global, spacecraft_robust, unicycle_grid, "
+                       f"unicycle_robust)")
     if spec["run"]["backend"] != "fmu":
         raise CLIError("run.backend: campaigns run on the FMU backend (--set run.backend=fmu)")
     fmu_dir = _fmu_dir(args)
@@ -385,7 +386,8 @@ def _campaign_parser(sub, fmt, spec_args) -> None:
                                    "(--scheduler). Writes DIR/runs/*.parquet (one file per finished batch), "
                                    "DIR/summary.json and DIR/campaign.html.")
     c.add_argument("spec", metavar="SPEC", help="built-in campaign (spacecraft_almost_global, spacecraft_robust, "
-                                                "unicycle_grid) or a .toml spec with a [campaign] table")
+                                                "unicycle_grid, unicycle_robust) or a .toml spec with a "
+                                                "[campaign] table")
     c.add_argument("--samples", type=int, required=True, metavar="N", help="number of runs")
     c.add_argument("--out", required=True, metavar="DIR", help="campaign folder")
     c.add_argument("--seed", type=int, default=0, metavar="S", help="campaign seed")

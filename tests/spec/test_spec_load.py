@@ -85,7 +85,7 @@ def test_spec_errors_are_value_errors():
 
 def test_builtins_load_and_are_the_documented_scenarios():
     assert builtin_names() == ["spacecraft_almost_global", "spacecraft_robust", "spacecraft_slew",
-                               "spacecraft_track", "unicycle", "unicycle_grid"]
+                               "spacecraft_track", "unicycle", "unicycle_grid", "unicycle_robust"]
     u = load_spec("unicycle")
     # Table 1 of the paper and the gains of its simulation (Section 5.2)
     # (and the robustness inputs off: no wheel torque limit, no pose noise)
