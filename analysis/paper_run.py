@@ -13,13 +13,14 @@ from geosmc.lie import SE2
 from geosmc.references import Lemniscate
 from geosmc.simulate.simulator import ClosedLoop, InitialState, record
 from geosmc.spec import load_spec
+from geosmc.spec.unicycle import plant_parameters
 from geosmc.systems import Unicycle
 
 from .empirical import rk4_batch
 
 _PAPER = load_spec("unicycle")  # the paper's Table 1 run: the one source of these constants
 PAPER_GAINS = {k: _PAPER["controller"][k] for k in ("lambda", "k_s", "k_b", "k_1", "k_2")}
-PAPER_PLANT = dict(_PAPER["plant"])
+PAPER_PLANT = plant_parameters(_PAPER)  # Table 1 (mu, J_R, J_sigma, rho, d; not the robustness inputs)
 
 
 def paper_unicycle_run(t_end: float = 60.0, h: float = 1e-3, n_out: int = 3001):

@@ -73,6 +73,13 @@ def _check_fmus(fmu_dir: Path, names) -> None:
 
 FMU_NAMES = {"unicycle": ("Lemniscate", "UnicycleSMC", "Unicycle"),
              "spacecraft": ("AttitudeReference", "SpacecraftSMC", "Spacecraft3RW")}
+SENSOR_FMUS = {"unicycle": "PoseSensor", "spacecraft": "AttitudeSensor"}  # in the loop when the spec's noise is on
+
+
+def _fmu_names(spec) -> tuple:
+    from .spec.run import system_module
+
+    return FMU_NAMES[spec.kind] + ((SENSOR_FMUS[spec.kind],) if system_module(spec).sensor(spec) else ())
 
 
 def _fmu_dir(args) -> Path:
@@ -102,7 +109,7 @@ def _simulate_spec(spec, args, *, compare: bool):
 
     fmu_dir = _fmu_dir(args)
     if spec["run"]["backend"] == "fmu":
-        _check_fmus(fmu_dir, FMU_NAMES[spec.kind])
+        _check_fmus(fmu_dir, _fmu_names(spec))
     progress = getattr(args, "progress", True)
     if spec["run"]["backend"] == "python" and getattr(args, "sample_time", None) == 0:
         res = _continuous(spec)
@@ -359,7 +366,7 @@ def cmd_campaign(args) -> int:
     if spec["run"]["backend"] != "fmu":
         raise CLIError("run.backend: campaigns run on the FMU backend (--set run.backend=fmu)")
     fmu_dir = _fmu_dir(args)
-    _check_fmus(fmu_dir, FMU_NAMES[spec.kind])
+    _check_fmus(fmu_dir, _fmu_names(spec))
     res = run_campaign(spec, args.samples, args.out, seed=args.seed, workers=args.workers,
                        scheduler=args.scheduler, batch_size=args.batch_size, resume=args.resume, fmu_dir=fmu_dir,
                        progress=args.progress)

@@ -14,7 +14,7 @@ from ..systems import Unicycle
 
 def paper_law(params=None, gains=None) -> SlidingModeTracking:
     s = load_spec("unicycle")
-    p = dict(s["plant"], **(params or {}))
+    p = dict(unicycle_spec.plant_parameters(s), **(params or {}))
     g = dict(unicycle_spec.gains(s), **(gains or {}))
     return SlidingModeTracking(Unicycle(**p), SE2LogController(g["k_b"], g["k_1"], g["k_2"]),
                                SlidingModeGains(g["lambda"], g["k_s"]))

@@ -273,3 +273,26 @@ def test_campaign_gives_each_noisy_run_its_own_seed_and_runs_the_sensor_loop(fmu
                               fmu_dir=fmu_dir, n_out=None)
         assert row["final_pose_error"] == float(again["pose_error_fro"][-1])
         assert row["saturation_time"] > 0
+
+
+# ----------------------------------------------------------------------------------------------------- CLI
+def test_cli_needs_the_pose_sensor_only_when_a_noise_is_on(fmu_dir, tmp_path, capsys):
+    """A folder without PoseSensor.fmu runs the noise-free spec and refuses a noisy one in one stderr line (exit 2)
+    before any run; a bad robustness key is one line too."""
+    import shutil
+
+    from geosmc import cli
+
+    d = tmp_path / "fmus"
+    d.mkdir()
+    for m in ("Lemniscate", "UnicycleSMC", "Unicycle"):
+        shutil.copy(fmu_dir / f"{m}.fmu", d / f"{m}.fmu")
+    base = ["simulate", "unicycle", "--fmu-dir", str(d), "--set", "run.t_end=0.5"]
+    assert cli.main(base + ["--set", "plant.tau_max=0.2", "--out", str(tmp_path / "a")]) == 0
+    capsys.readouterr()
+    for extra, what in ((["--set", "plant.heading_noise=0.01"], "PoseSensor.fmu: FMU not found"),
+                        (["--set", "plant.pose_noise=-1"], "plant.pose_noise: must be ≥ 0")):
+        rc = cli.main(base + extra + ["--out", str(tmp_path / "b")])
+        err = capsys.readouterr().err.strip().splitlines()
+        assert rc == 2 and len(err) == 1 and err[0].startswith("geosmc: error: ") and what in err[0], err
+        assert not (tmp_path / "b").exists()
