@@ -76,6 +76,14 @@ def loop_of(spec, fmu_dir) -> Loop:
 
     from ..cosim.scenarios import spacecraft_cosim, unicycle_cosim
 
+    from ..spec import SpecError
+    from ..spec.run import system_module
+
+    if system_module(spec).sensor(spec) is not None:  # three components only: no sensor FMU in the exported loop
+        a, b = ("pose_noise", "heading_noise") if spec.kind == "unicycle" else ("attitude_noise", "rate_noise")
+        key = f"plant.{a if spec['plant'][a] > 0 else b}"
+        raise SpecError(f"{key}: the SSP export has no sensor component (reference, controller, plant only); "
+                        f"set the measurement noise to 0 to export this spec's loop")
     models = MODELS[spec.kind]
     role_of = {m: r for r, m in models.items()}
     cosim = (unicycle_cosim if spec.kind == "unicycle" else spacecraft_cosim)(str(fmu_dir))

@@ -296,3 +296,15 @@ def test_cli_needs_the_pose_sensor_only_when_a_noise_is_on(fmu_dir, tmp_path, ca
         err = capsys.readouterr().err.strip().splitlines()
         assert rc == 2 and len(err) == 1 and err[0].startswith("geosmc: error: ") and what in err[0], err
         assert not (tmp_path / "b").exists()
+
+
+def test_ssp_export_carries_the_torque_limit_and_refuses_a_noisy_loop(fmu_dir):
+    from geosmc.fmus.ssp import loop_of
+
+    loop = loop_of(load_spec("unicycle", ["plant.tau_max=0.25"]), fmu_dir)
+    assert loop.parameters["plant"]["tau_max"] == 0.25 and "tau_max" not in loop.parameters["controller"]
+    assert "tau_max" not in loop_of(load_spec("unicycle"), fmu_dir).parameters["plant"]  # off: the FMU's start 0
+    for over, key in (("plant.heading_noise=0.01", "plant.heading_noise:"), ("plant.pose_noise=0.01", "plant.pose_noise:")):
+        with pytest.raises(SpecError) as e:
+            loop_of(load_spec("unicycle", [over]), fmu_dir)
+        assert str(e.value).startswith(key)
