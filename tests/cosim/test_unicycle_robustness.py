@@ -245,6 +245,8 @@ def test_spec_keys_reach_both_backends(fmu_dir):
     ("PoseSensor", {"sigma_theta": -1e-3}, "sigma_theta"),
     ("PoseSensor", {"h": 0.0}, "h"),
     ("PoseSensor", {"seed": -3}, "seed"),
+    ("PoseSensor", {"x": math.nan, "sigma_p": 1e-3}, "non-finite value (NaN) for variable x"),
+    ("PoseSensor", {"theta": math.inf}, "variable theta"),
 ])
 @pytest.mark.parametrize("version", VERSIONS)
 def test_fmu_rejects_bad_parameters_with_a_message(fmu_dir, version, model, params, name):
