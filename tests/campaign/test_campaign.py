@@ -96,7 +96,8 @@ def test_a_samples_overrides_reproduce_its_run_tables(tmp_path):
     for name, extra in (("spacecraft_almost_global", ["campaign.J_dispersion=0.2", "campaign.k_s=[0.01, 0.03]"]),
                         ("unicycle_grid", ["campaign.plant_dispersion=0.1"]),
                         ("unicycle_grid", ["controller.kind=smooth_smc"]),  # a kind without k_b, k_1, k_2
-                        ("spacecraft_robust", [])):  # controller.J (mismatch) and a per-run noise_seed
+                        ("spacecraft_robust", []),  # controller.J (mismatch) and a per-run noise_seed
+                        ("unicycle_robust", [])):  # the unicycle's per-run noise_seed
         spec = load_spec(name, extra)
         p = tmp_path / f"{name}.toml"
         p.write_text(spec.to_toml())

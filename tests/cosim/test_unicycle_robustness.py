@@ -264,6 +264,10 @@ def test_campaign_gives_each_noisy_run_its_own_seed_and_runs_the_sensor_loop(fmu
     assert len(set(seeds)) == 50 and seeds == [sample(spec.data, 3, i).inputs["noise_seed"] for i in range(50)]
     assert all(0 <= s <= 2**31 - 1 for s in seeds)
     assert "noise_seed" not in sample(load_spec("unicycle_grid").data, 3, 0).inputs  # no noise: no seed column
+    robust, grid = load_spec("unicycle_robust"), load_spec("unicycle_grid")
+    for i in range(20):  # the built-in robust campaign is paired with unicycle_grid: same seed, same initial poses
+        a, b = sample(robust.data, 5, i), sample(grid.data, 5, i)
+        assert a.data["initial"] == b.data["initial"] and "noise_seed" in a.inputs
     rows = run_batch(spec.data, 3, range(2), str(fmu_dir))
     for i, row in enumerate(rows):
         assert not row["failed"], row["failure"]
