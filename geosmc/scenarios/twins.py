@@ -42,7 +42,7 @@ def unicycle_python(t_end: float = 20.0, h: float = 1e-3, gains=None, n_out: int
                                                         sensor.get("sigma_theta", 0.0), h)
     res = simulate(law, ref, ic, t_end, n_out=n_out, sample_time=h, plant_integrator=plant_integrator,
                    substep=min(h, 1e-3) if substep is None else substep, delay_steps=delay_steps,
-                   progress=progress, actuator=wheel_torque_limit(tau_max) if tau_max > 0 else None,
+                   progress=progress, actuator=wheel_torque_limit(tau_max) if tau_max != 0 else None,
                    measurement=noise)
     if noise is not None:  # the law's diagnostics are of the measured pose; the true pose's error as the FMU run's
         poses = np.array([SE2.to_pose(ref(t).g_d) for t in res.t])

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..bundle import ConstantReducedSystem
 from ..lie import SE2
-from ..validation import positive
+from ..validation import nonnegative, positive
 
 TABLE1 = {"mu": 3.0, "J_R": 0.025, "J_sigma": 6e-5, "rho": 0.05, "d": 0.165}
 
@@ -86,7 +86,11 @@ class PoseSensorNoise:
     ``measurement``: the law sees the measured pose and the true wheel rates."""
 
     def __init__(self, seed: int = 0, sigma_p: float = 0.0, sigma_theta: float = 0.0, h: float = 1e-3):
-        self.seed, self.sigma_p, self.sigma_theta, self.h = int(seed), float(sigma_p), float(sigma_theta), float(h)
+        """seed: integer in [0, 2³¹ − 1]; sigma_p (m), sigma_theta (rad): ≥ 0 (0 = off); h (s): > 0."""
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= 2**31 - 1:
+            raise ValueError(f"seed: must be an integer in [0, 2^31 - 1], got {seed!r}")
+        self.seed, self.h = int(seed), positive("h", h)
+        self.sigma_p, self.sigma_theta = nonnegative("sigma_p", sigma_p), nonnegative("sigma_theta", sigma_theta)
 
     def normals(self, t: float) -> np.ndarray:
         from .noise import counter_normals

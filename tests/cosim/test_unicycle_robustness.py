@@ -257,6 +257,19 @@ def test_fmu_rejects_bad_parameters_with_a_message(fmu_dir, version, model, para
     assert name in str(e.value), str(e.value)
 
 
+def test_python_side_rejects_bad_values():
+    from geosmc.systems.unicycle import wheel_torque_limit
+
+    for make, name in ((lambda: wheel_torque_limit(-0.1), "tau_max"), (lambda: unicycle_python(tau_max=-1.0), "tau_max"),
+                       (lambda: PoseSensorNoise(1, sigma_p=-1e-3), "sigma_p"),
+                       (lambda: PoseSensorNoise(1, sigma_theta=math.nan), "sigma_theta"),
+                       (lambda: PoseSensorNoise(1, h=0.0), "h"), (lambda: PoseSensorNoise(-1), "seed"),
+                       (lambda: PoseSensorNoise(2**31), "seed"), (lambda: PoseSensorNoise(1.5), "seed")):
+        with pytest.raises(ValueError) as e:
+            make()
+        assert str(e.value).startswith(name + ":"), str(e.value)
+
+
 # ------------------------------------------------------------------------------------------------ campaign
 def test_campaign_gives_each_noisy_run_its_own_seed_and_runs_the_sensor_loop(fmu_dir):
     spec = load_spec("unicycle_grid", ["run.t_end=1.0", "plant.pose_noise=0.01", "plant.tau_max=0.1"])
