@@ -16,7 +16,10 @@
 int model_check_parameters(ModelInstance *M) {
     int bad = 0;
     if (M->i[VRI_seed] < 0) { LOG_ERROR(M, "parameter seed must be >= 0 (got %d)", M->i[VRI_seed]); bad = 1; }
-    if (!(M->r[VR_sigma_p] >= 0.0)) { LOG_ERROR(M, "parameter sigma_p must be >= 0 (0 = off, got %g)", M->r[VR_sigma_p]); bad = 1; }
+    if (!(M->r[VR_sigma_p] >= 0.0)) {
+        LOG_ERROR(M, "parameter sigma_p must be >= 0 (0 = off, got %g)", M->r[VR_sigma_p]);
+        bad = 1;
+    }
     if (!(M->r[VR_sigma_theta] >= 0.0)) {
         LOG_ERROR(M, "parameter sigma_theta must be >= 0 (0 = off, got %g)", M->r[VR_sigma_theta]);
         bad = 1;
