@@ -73,6 +73,13 @@ def _check_fmus(fmu_dir: Path, names) -> None:
 
 FMU_NAMES = {"unicycle": ("Lemniscate", "UnicycleSMC", "Unicycle"),
              "spacecraft": ("AttitudeReference", "SpacecraftSMC", "Spacecraft3RW")}
+SENSOR_FMUS = {"unicycle": "PoseSensor", "spacecraft": "AttitudeSensor"}  # in the loop when the spec's noise is on
+
+
+def _fmu_names(spec) -> tuple:
+    from .spec.run import system_module
+
+    return FMU_NAMES[spec.kind] + ((SENSOR_FMUS[spec.kind],) if system_module(spec).sensor(spec) else ())
 
 
 def _fmu_dir(args) -> Path:
@@ -102,7 +109,7 @@ def _simulate_spec(spec, args, *, compare: bool):
 
     fmu_dir = _fmu_dir(args)
     if spec["run"]["backend"] == "fmu":
-        _check_fmus(fmu_dir, FMU_NAMES[spec.kind])
+        _check_fmus(fmu_dir, _fmu_names(spec))
     progress = getattr(args, "progress", True)
     if spec["run"]["backend"] == "python" and getattr(args, "sample_time", None) == 0:
         res = _continuous(spec)
@@ -356,7 +363,8 @@ def cmd_campaign(args) -> int:
     spec = _load(args.spec, args.set)
     if not spec.data.get("campaign"):
         raise CLIError(f"spec {spec.name!r} has no [campaign] table: add one or --set campaign.KEY=VALUE "
-                       f"(built-in campaigns: spacecraft_almost_global, spacecraft_robust, unicycle_grid)")
+                       f"(built-in campaigns: spacecraft_almost_global, spacecraft_robust, unicycle_grid, "
+                       f"unicycle_robust)")
     if spec["run"]["backend"] != "fmu":
         raise CLIError("run.backend: campaigns run on the FMU backend (--set run.backend=fmu)")
     controllers = None
@@ -368,8 +376,8 @@ def cmd_campaign(args) -> int:
         except ValueError as exc:
             raise CLIError(str(exc)) from None
     fmu_dir = _fmu_dir(args)
-    _check_fmus(fmu_dir, FMU_NAMES[spec.kind] + tuple(BASELINE_FMUS[c] for c in controllers or ()
-                                                      if c in BASELINE_FMUS))
+    _check_fmus(fmu_dir, _fmu_names(spec) + tuple(BASELINE_FMUS[c] for c in controllers or ()
+                                                 if c in BASELINE_FMUS))
     res = run_campaign(spec, args.samples, args.out, seed=args.seed, workers=args.workers,
                        scheduler=args.scheduler, batch_size=args.batch_size, resume=args.resume, fmu_dir=fmu_dir,
                        progress=args.progress, controllers=controllers)
@@ -409,7 +417,8 @@ def _campaign_parser(sub, fmt, spec_args) -> None:
                                    "(--scheduler). Writes DIR/runs/*.parquet (one file per finished batch), "
                                    "DIR/summary.json and DIR/campaign.html.")
     c.add_argument("spec", metavar="SPEC", help="built-in campaign (spacecraft_almost_global, spacecraft_robust, "
-                                                "unicycle_grid) or a .toml spec with a [campaign] table")
+                                                "unicycle_grid, unicycle_robust) or a .toml spec with a "
+                                                "[campaign] table")
     c.add_argument("--samples", type=int, required=True, metavar="N", help="number of runs")
     c.add_argument("--out", required=True, metavar="DIR", help="campaign folder")
     c.add_argument("--seed", type=int, default=0, metavar="S", help="campaign seed")

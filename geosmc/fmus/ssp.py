@@ -60,7 +60,8 @@ def spec_parameters(spec) -> dict:
         kw, r = U.runner_kwargs(spec), spec["reference"]
         P = unicycle_parameters(kw["h"], kw["gains"], x0=kw["x0"], params=kw["params"],
                                 lemniscate={k: r[k] for k in ("a_x", "w_x", "a_y", "w_y")},
-                                h_int=spec["run"]["h_int"], sigma0=kw["sigma0"], sigma_dot0=kw["sigma_dot0"])
+                                h_int=spec["run"]["h_int"], sigma0=kw["sigma0"], sigma_dot0=kw["sigma_dot0"],
+                                tau_max=kw["tau_max"])
         P.setdefault("Unicycle.sigma0", list(kw["sigma0"]))          # always in the set (the map omits zeros)
         P.setdefault("Unicycle.sigma_dot0", list(kw["sigma_dot0"]))
         return P
@@ -75,6 +76,14 @@ def loop_of(spec, fmu_dir) -> Loop:
 
     from ..cosim.scenarios import spacecraft_cosim, unicycle_cosim
 
+    from ..spec import SpecError
+    from ..spec.run import system_module
+
+    if system_module(spec).sensor(spec) is not None:  # three components only: no sensor FMU in the exported loop
+        a, b = ("pose_noise", "heading_noise") if spec.kind == "unicycle" else ("attitude_noise", "rate_noise")
+        key = f"plant.{a if spec['plant'][a] > 0 else b}"
+        raise SpecError(f"{key}: the SSP export has no sensor component (reference, controller, plant only); "
+                        f"set the measurement noise to 0 to export this spec's loop")
     models = MODELS[spec.kind]
     role_of = {m: r for r, m in models.items()}
     cosim = (unicycle_cosim if spec.kind == "unicycle" else spacecraft_cosim)(str(fmu_dir))
