@@ -151,7 +151,7 @@ def system(spec):
     """The plant: ``Unicycle(mu, J_R, J_sigma, rho, d)`` of [plant]."""
     from ..systems import Unicycle
 
-    return Unicycle(**{k: spec["plant"][k] for k in PLANT})
+    return Unicycle(**plant_parameters(spec))
 
 
 def initial_state(spec):
