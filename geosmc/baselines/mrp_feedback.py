@@ -1,12 +1,26 @@
 """MRP PD feedback with feed-forward (Schaub & Junkins, Analytical Mechanics of Space Systems, ch. 8: the
-Lyapunov tracking law behind Basilisk's mrpFeedback), on the three-reaction-wheel spacecraft.
+Lyapunov tracking law behind Basilisk's mrpFeedback), on the three-reaction-wheel spacecraft, with the optional
+integral term as a sampled-data controller state.
 
 Law (Schaub & Junkins' MRP tracking law with reaction wheels, V = ½δωᵀ[I]δω + 2K ln(1 + σᵀσ), V̇ = −δωᵀ[P]δω):
     L_r = −Kσ − [P]δω + [I](ω̇_r − ω × ω_r) + ω × ([I]ω + [G_s]h_s) − [P][K_I]z,    −[G_s]u_s = L_r
 with σ = σ_B/R the MRP of the attitude error R_e = R_dᵀR (shadow set: |σ| ≤ 1), δω = ω − ω_r (body frame),
 [I] = J (hub inertia, wheels' spin inertia excluded, as [I_RW]), [G_s] = I₃, u_s = τ (the wheel motor torques).
-Optional integral term: z = K∫σ dt + [I](δω − δω(0)); the simulator's laws are memoryless, so z is an explicit
-argument of ``evaluate`` (``integral_state``) and the closed loop in geosmc.simulate runs with K_I = 0 (see README).
+
+Integral term (Schaub & Junkins §8.4.3, the integral measure of their nonlinear integral feedback, Eq. (8.104)):
+    z = K∫σ dt + [I](δω − δω₀),   δω₀ = 0 (as Basilisk's module hard-codes it),
+so ż = Kσ + [I]δω̇ and, with the gyroscopic term cancelled exactly as above ([I]δω̇ = −Kσ − [P]δω − [P][K_I]z),
+V = ½δωᵀ[I]δω + 2K ln(1 + σᵀσ) + ½zᵀ[K_I]z has V̇ = −(δω + [K_I]z)ᵀ[P](δω + [K_I]z) ≤ 0 for a symmetric
+positive-semidefinite [K_I] (1/s). (Basilisk's default law feeds back (ω_r + [K_I]z) × (…) instead of ω × (…),
+which needs the extra [K_I]z cross term there; with ω × p cancelled it is not needed.)
+
+The controller state is the integral I = K∫σ dt (N m s), advanced once per controller sample h (s) by forward Euler
+and then clipped element-wise to ±integral_limit (Basilisk's anti-windup ``integralLimit``, applied to each element
+of K∫σ dt; here integral_limit = 0 means no limit):
+    I₀ = 0,   I_{k+1} = clip(I_k + (K h) σ_k, −ℓ, ℓ),   the torque at t_k uses I_k   (``integral_update``)
+(Basilisk adds K h σ_k before it computes the torque at t_k: one sample earlier). The SpacecraftMRPFeedback FMU does
+the same update in its doStep. With K_I = 0 the law is memoryless (``initial_controller_state`` is None) and
+bitwise the PD law. ``evaluate(..., integral_state=z)`` still takes z itself (the law at a given z).
 """
 from __future__ import annotations
 
@@ -16,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..lie import SO3
-from ..validation import nonnegative, positive
+from ..validation import finite_array, nonnegative, positive
 from ._common import body_to_wheel_torque, check_inputs, clip, make_diag, spacecraft_rates
 
 
@@ -46,15 +60,18 @@ def mrp_to_rotation(sigma) -> np.ndarray:
 
 @dataclass(frozen=True)
 class MRPFeedbackGains:
-    """K (N m, scalar attitude gain), P ((3, 3) N m s, SPD rate gain), K_I ((3, 3) 1/s, ≥ 0, integral gain; 0 = off),
-    tau_max (N m, 0 = no saturation). ``rates`` (alpha, beta) in 1/s: the local decay rates the gain-matching rule
-    placed (geosmc.baselines.gains); stored as lambda_ / k_s for the simulator's records."""
+    """K (N m, scalar attitude gain), P ((3, 3) N m s, SPD rate gain), K_I ((3, 3) 1/s, symmetric positive
+    semidefinite, integral gain; a scalar or 3-vector is the diagonal; 0 = off), tau_max (N m, 0 = no saturation),
+    integral_limit (N m s, ≥ 0: bound on each element of K∫σ dt; 0 = no limit). ``rates`` (alpha, beta) in 1/s: the
+    local decay rates the gain-matching rule placed (geosmc.baselines.gains); stored as lambda_ / k_s for the
+    simulator's records."""
 
     K: float
     P: np.ndarray
     K_I: np.ndarray | None = None
     tau_max: float = 0.0
     rates: tuple = (math.nan, math.nan)
+    integral_limit: float = 0.0
 
     def __post_init__(self):
         object.__setattr__(self, "K", positive("K", self.K))
@@ -65,10 +82,14 @@ class MRPFeedbackGains:
         KI = np.zeros((3, 3)) if self.K_I is None else np.asarray(self.K_I, float)
         if KI.ndim < 2:
             KI = np.diag(np.broadcast_to(KI, 3))
-        if KI.shape != (3, 3) or not np.all(np.isfinite(KI)) or np.min(np.linalg.eigvalsh(0.5 * (KI + KI.T))) < 0:
-            raise ValueError(f"K_I: must be a finite positive-semidefinite (3, 3) matrix, got {KI.tolist()}")
+        if (KI.shape != (3, 3) or not np.all(np.isfinite(KI))
+                or np.max(np.abs(KI - KI.T)) > 1e-12 * max(float(np.max(np.abs(KI))), 1e-300)
+                or np.min(np.linalg.eigvalsh(0.5 * (KI + KI.T))) < 0):
+            raise ValueError(f"K_I: must be a finite symmetric positive-semidefinite (3, 3) matrix (1/s), "
+                             f"got {KI.tolist()}")
         object.__setattr__(self, "K_I", KI)
         object.__setattr__(self, "tau_max", nonnegative("tau_max", self.tau_max))
+        object.__setattr__(self, "integral_limit", nonnegative("integral_limit", self.integral_limit))
 
     @property
     def lambda_(self):
@@ -79,14 +100,25 @@ class MRPFeedbackGains:
         return self.rates[1]
 
     def as_dict(self) -> dict:
-        return {"K": self.K, "P": self.P.tolist(), "K_I": self.K_I.tolist(), "tau_max": self.tau_max,
-                "alpha": self.rates[0], "beta": self.rates[1]}
+        d = {"K": self.K, "P": self.P.tolist(), "K_I": self.K_I.tolist(), "tau_max": self.tau_max,
+             "alpha": self.rates[0], "beta": self.rates[1]}
+        if np.any(self.K_I):
+            d["integral_limit"] = self.integral_limit
+        return d
+
+
+def integral_update(integral, sigma, K: float, h: float, limit: float = 0.0) -> np.ndarray:
+    """One controller sample of the integral I = K∫σ dt (N m s): forward Euler over h (s), then the anti-windup clip
+    of each element to ±limit (N m s; 0 = no limit): I_{k+1} = clip(I_k + (K h) σ_k, −ℓ, ℓ)."""
+    out = np.asarray(integral, float) + (K * h) * np.asarray(sigma, float)
+    return np.clip(out, -limit, limit) if limit > 0 else out
 
 
 class MRPFeedback:
     """τ = law(R, φ, φ̇, p, reference) for geosmc.systems.Spacecraft."""
 
     name = "mrp_pd"
+    controller_state_size = 3  # the integral I = K∫σ dt when K_I ≠ 0 (see the module docstring)
 
     def __init__(self, system, gains: MRPFeedbackGains):
         if getattr(system, "group", None) is not SO3 or not hasattr(system, "J"):
@@ -97,6 +129,19 @@ class MRPFeedback:
     def __call__(self, g, r, rdot, p, ref):
         return self.evaluate(g, r, rdot, p, ref)[0]
 
+    # --- sampled-data controller state (geosmc.simulate calls these when initial_controller_state() is not None)
+    def initial_controller_state(self):
+        """The integral I = K∫σ dt at t₀ (zeros, N m s), or None when K_I = 0 (memoryless PD law)."""
+        return np.zeros(3) if np.any(self.gains.K_I) else None
+
+    def update_controller_state(self, state, diag, h: float) -> np.ndarray:
+        """I_{k+1} from I_k, the sample's diagnostics (σ_k) and the sample time h (s): ``integral_update``."""
+        return integral_update(state, diag["sigma"], self.gains.K, h, self.gains.integral_limit)
+
+    def controller_state_rate(self, state, diag) -> np.ndarray:
+        """dI/dt = Kσ, the continuous-time rate the update discretizes (no clip): for linearizations."""
+        return self.gains.K * np.asarray(diag["sigma"], float)
+
     def body_torque(self, sigma, d_omega, Omega, p, w_r, w_r_dot, integral_state=None):
         """L_r of the module docstring (body frame, N m)."""
         K, P, J = self.gains.K, self.gains.P, self.system.J
@@ -105,18 +150,32 @@ class MRPFeedback:
             L = L - P @ self.gains.K_I @ np.asarray(integral_state, float)
         return L
 
-    def evaluate(self, g, r, rdot, p, ref, *, check: bool = True, integral_state=None):
+    def evaluate(self, g, r, rdot, p, ref, *, check: bool = True, integral_state=None, controller_state=None):
+        """(τ, diag). integral_state: z itself (N m s); controller_state: the integral I = K∫σ dt (N m s), from
+        which z = I + [I]δω (δω₀ = 0); at most one of them."""
         if check:
             check_inputs(g, r, rdot, p, ref)
+        if controller_state is not None:
+            if integral_state is not None:
+                raise ValueError("controller_state: give integral_state (z) or controller_state (K∫σ dt), not both")
+            controller_state = finite_array("controller_state", controller_state, (3,)) if check else controller_state
         sc = self.system
         p = np.asarray(p, float)
         R_e, Omega, d_omega, w_r, w_r_dot = spacecraft_rates(sc, g, rdot, p, ref)
         sigma = mrp_from_quaternion(SO3.to_quaternion(R_e))
+        extra = {}
+        if controller_state is not None:
+            integral_state = np.asarray(controller_state, float) + sc.J @ d_omega  # z = K∫σ dt + [I]δω
+            extra = {"integral": np.asarray(controller_state, float), "z": integral_state}
         L_r = self.body_torque(sigma, d_omega, Omega, p, w_r, w_r_dot, integral_state)
         tau = clip(-L_r, self.gains.tau_max)  # −[G_s]u_s = L_r with G_s = I₃
         s2 = float(sigma @ sigma)
         V_G = 2.0 * math.log1p(s2)
         W = 0.5 * float(d_omega @ sc.J @ d_omega) + self.gains.K * V_G
+        v = d_omega
+        if extra:  # V + ½zᵀ[K_I]z, V̇ = −(δω + [K_I]z)ᵀ[P](δω + [K_I]z) (continuous-time integral)
+            W += 0.5 * float(integral_state @ self.gains.K_I @ integral_state)
+            v = d_omega + self.gains.K_I @ integral_state
         diag = make_diag(SO3, R_e, Omega, d_omega, ref.xi_d, tau, np.full(3, np.nan), V_G, W,
-                         -float(d_omega @ self.gains.P @ d_omega), sigma=sigma, body_torque=L_r)
+                         -float(v @ self.gains.P @ v), sigma=sigma, body_torque=L_r, **extra)
         return tau, diag

@@ -29,8 +29,15 @@ class StepLog:
         self.law, self.system, self.gains = law, law.system, law.gains
         self.tau, self.rdot, self.err = [], [], []
 
-    def evaluate(self, g, r, rdot, p, ref, *, check: bool = True):
-        tau, d = self.law.evaluate(g, r, rdot, p, ref, check=check)
+    def initial_controller_state(self):
+        init = getattr(self.law, "initial_controller_state", None)
+        return None if init is None else init()
+
+    def update_controller_state(self, state, diag, h):
+        return self.law.update_controller_state(state, diag, h)
+
+    def evaluate(self, g, r, rdot, p, ref, *, check: bool = True, **kw):
+        tau, d = self.law.evaluate(g, r, rdot, p, ref, check=check, **kw)
         self.tau.append(np.array(tau, float))
         self.rdot.append(np.array(rdot, float))
         self.err.append(d["pose_error_fro"])

@@ -5,6 +5,12 @@ the unicycle's gradient term stiffens near convergence), rtol = 1e-9, atol = 1e-
 Sampled-data: the law is evaluated at t_k = k h and τ held over [t_k, t_k + h) — exactly what an FMU co-simulation
 with a direct-feedthrough controller does; the plant is integrated over each step with DOP853 (rtol 1e-10, atol 1e-12), or, with plant_integrator="rk4", by classical RK4 with a fixed substep
 (the scheme the plant FMUs use internally in co-simulation).
+
+Controller state (sampled-data only): a law whose ``initial_controller_state()`` returns an array (not None) carries
+its own discrete state x_c, e.g. the MRP feedback's integral K∫σ dt. At every sample t_k the simulator calls
+``law.evaluate(..., controller_state=x_c,k)`` and then x_c,k+1 = ``law.update_controller_state(x_c,k, diag_k, h)``
+— what the controller FMU does in its doStep. A law without that method, or returning None, is memoryless and is
+called exactly as before.
 """
 from __future__ import annotations
 
@@ -90,14 +96,20 @@ class ClosedLoop:
         p = y[ng + 2 * m:]
         return g, r, rdot, p
 
-    def control(self, t, y):
+    def control(self, t, y, controller_state=None):
         g, r, rdot, p = self.unpack(y)
         if self.measurement is not None:
             g, p = self.measurement(t, self.system, self.law.system, g, r, rdot, p)
         elif self.system is not self.law.system and self.np_:
             p = self._law_momentum(r, rdot, p)
-        tau, diag = self.law.evaluate(g, r, rdot, p, self.reference(t), check=False)
-        return tau, diag
+        if controller_state is None:
+            return self.law.evaluate(g, r, rdot, p, self.reference(t), check=False)
+        return self.law.evaluate(g, r, rdot, p, self.reference(t), check=False, controller_state=controller_state)
+
+    def initial_controller_state(self):
+        """The law's controller state at t = 0, or None for a memoryless law."""
+        init = getattr(self.law, "initial_controller_state", None)
+        return None if init is None else init()
 
     def _law_momentum(self, r, rdot, p):
         """The momentum the law's model assigns to the measured body velocity ξ of the plant (the controller
@@ -146,11 +158,17 @@ def simulate(law, reference, x0: InitialState, t_end: float, *, n_out: int = 200
     used to show that a co-simulation has no hidden delay). progress: show a progress bar (tqdm, on stderr) of the
     sampled-data loop. disturbance: what the plant feels beyond the law's model (see ``ClosedLoop``), e.g. a
     ``SpacecraftEnvironment``. plant: the plant's system when it differs from the law's model (default the law's). measurement: what the law
-    sees of the plant's state (see ``ClosedLoop``), e.g. an ``AttitudeSensorNoise``.
+    sees of the plant's state (see ``ClosedLoop``), e.g. an ``AttitudeSensorNoise``. A law with a controller state
+    (module docstring) needs ``sample_time``; its state at the output points is the series ``controller_state``.
     """
     t_end = positive("t_end", t_end)
     cl = ClosedLoop(law, reference, actuator, disturbance, plant, measurement)
     y0 = finite_array("x0", cl.pack(x0))
+    xc = cl.initial_controller_state()
+    XC = None
+    if xc is not None and sample_time is None:
+        raise ValueError("sample_time: this law carries a sampled-data controller state (e.g. an integral term); "
+                         "run it with sample_time = h > 0")
     wall0 = time.perf_counter()
     if sample_time is None:
         ts = np.linspace(0.0, t_end, n_out) if t_eval is None else np.asarray(t_eval, float)
@@ -167,6 +185,7 @@ def simulate(law, reference, x0: InitialState, t_end: float, *, n_out: int = 200
             raise ValueError(f"sample_time: t_end = {t_end} is not a multiple of h = {h}")
         stride = max(1, n_steps // max(n_out - 1, 1))
         ts, Y, taus = [0.0], [y0], []
+        XC = None if xc is None else [np.array(xc, float)]
         y = y0
         n_sub = max(1, int(np.ceil(h / substep - 1e-9)))
         queue = []
@@ -175,7 +194,9 @@ def simulate(law, reference, x0: InitialState, t_end: float, *, n_out: int = 200
             if bar is not None and k % 1000 == 0:
                 bar.update(min(1000, n_steps - k))
             tk = k * h
-            tau, _ = cl.control(tk, y)
+            tau, diag = cl.control(tk, y, xc)
+            if xc is not None:
+                xc = law.update_controller_state(xc, diag, h)
             queue.append(tau)
             tau = queue.pop(0) if len(queue) > delay_steps else np.zeros_like(tau)
             if plant_integrator == "rk4":
@@ -189,6 +210,8 @@ def simulate(law, reference, x0: InitialState, t_end: float, *, n_out: int = 200
             if (k + 1) % stride == 0 or k + 1 == n_steps:
                 ts.append((k + 1) * h)
                 Y.append(y)
+                if XC is not None:
+                    XC.append(np.array(xc, float))
             if k % stride == 0:
                 taus.append(tau)
         if bar is not None:
@@ -200,7 +223,7 @@ def simulate(law, reference, x0: InitialState, t_end: float, *, n_out: int = 200
         else:
             solver.update(rtol=1e-10, atol=1e-12)
     wall = time.perf_counter() - wall0
-    res = record(cl, ts, Y)
+    res = record(cl, ts, Y, XC)
     res.meta.update({"backend": "python", "solver": solver, "wall_time_s": wall, "t_end": t_end,
                      "real_time_factor": t_end / wall if wall > 0 else float("inf")})
     return res
@@ -226,15 +249,17 @@ def _rk4(f, t, y, h, n, tau):
     return y
 
 
-def record(cl: ClosedLoop, ts, Y) -> SimulationResult:
-    """Evaluate the law's diagnostics and the system's outputs along a trajectory."""
+def record(cl: ClosedLoop, ts, Y, controller_states=None) -> SimulationResult:
+    """Evaluate the law's diagnostics and the system's outputs along a trajectory (with the law's controller state
+    at each point when it has one)."""
     S = cl.system
     keys = ("pose_error_fro", "xi_e_norm", "varsigma_norm", "tau_norm", "V_G", "W", "dW_dt_theory")
     ser = {k: [] for k in keys}
     ser.update({"tau": [], "xi_e": [], "varsigma": [], "xi_aux": []})
     outs = {}
-    for t, y in zip(ts, Y):
-        tau, d = cl.control(t, y)
+    XC = [None] * len(ts) if controller_states is None else controller_states
+    for t, y, xc in zip(ts, Y, XC):
+        tau, d = cl.control(t, y, xc)
         for k in keys:
             ser[k].append(d[k])
         ser["tau"].append(tau)
@@ -246,6 +271,8 @@ def record(cl: ClosedLoop, ts, Y) -> SimulationResult:
             outs.setdefault(k, []).append(v)
     series = {k: np.asarray(v) for k, v in ser.items()}
     series.update({k: np.asarray(v) for k, v in outs.items()})
+    if controller_states is not None:
+        series["controller_state"] = np.asarray(controller_states, float)
     meta = {"system": type(S).__name__, "params": S.params() if hasattr(S, "params") else {},
             "gains": {"lambda": cl.law.gains.lambda_, "k_s": cl.law.gains.k_s, "tau_max": cl.law.gains.tau_max}}
     return SimulationResult(t=np.asarray(ts), series=series, meta=meta)
