@@ -9,7 +9,7 @@
 /* |t| eps: between 1 and 2 ulp(t) for normal t (cheaper than nextafter) */
 static double ulp(double t) { return fabs(t) * DBL_EPSILON; }
 
-#if N_STATES > 0
+#if N_STATES > 0 || N_DISCRETE > 0
 static void save(ModelInstance *M) {
     memcpy(M->backup, M->r, sizeof M->r);
     M->backup_time = M->time;
@@ -124,6 +124,23 @@ int cs_do_step(ModelInstance *M, const char *fname, double t, double h) {
                 return restore(M);
             }
         }
+    }
+#endif
+#if N_DISCRETE > 0
+    /* a sampled-data controller: its discrete states advance once per step from the evaluation at t (inputs at t) */
+    save(M);
+    if (model_sample(M, h) != 0) {
+        LOG_ERROR(M, "%s: controller sample at t=%.17g (h=%g) failed", fname, t, h);
+        return restore(M);
+    }
+    {
+        int k;
+        for (k = 0; k < N_DISCRETE; k++)
+            if (!isfinite(M->r[DISCRETE_VR[k]])) {
+                LOG_ERROR(M, "%s: discrete state %s became non-finite at t=%.17g", fname, REAL_NAME[DISCRETE_VR[k]],
+                          t + h);
+                return restore(M);
+            }
     }
 #endif
     M->time = t + h;

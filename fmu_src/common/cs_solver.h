@@ -14,6 +14,9 @@
  *     tolerance is not a change); model_project() after each sub-step;
  *   - models without states only advance their time (evaluated lazily when an
  *     output is read);
+ *   - models with discrete states (N_DISCRETE > 0: sampled-data controllers) call
+ *     model_sample(M, h) once, after the evaluation at t, and check the new
+ *     discrete states for finiteness;
  *   - pending changes are evaluated first (at t for a plant: its first RK4
  *     stage; at the instance time for a model without states), so invalid
  *     inputs make the step fail.

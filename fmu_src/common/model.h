@@ -71,6 +71,13 @@ void model_initialize(ModelInstance *M);
  * evaluation fails. */
 int model_evaluate(ModelInstance *M);
 
+/* Only for models with discrete states (variables.json "discrete": true, N_DISCRETE > 0 in vr.h; models without
+ * them need not define it): called by the CS solver once per communication step from t to t + h (s), after the
+ * evaluation at t (the outputs and inputs in r[] are those at t), to advance the discrete states (a sampled-data
+ * controller's memory, e.g. an integral) to their values at t + h.  Return nonzero (after LOG_ERROR) on failure;
+ * the solver then restores every value.  Not called in ME (no communication step). */
+int model_sample(ModelInstance *M, double h);
+
 /* Called by the CS solver after each internal RK4 sub-step (e.g. to
  * re-normalize a quaternion).  Not called in ME. */
 void model_project(ModelInstance *M);

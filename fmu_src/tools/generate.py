@@ -30,6 +30,11 @@ variables.json format::
 * shape [n] -> names v[1]..v[n]; shape [n,m] -> v[1,1]..v[n,m] (row-major).
 * "start" is a scalar (broadcast) or a flat row-major list.
 * "state": true -> a continuous state; the generator adds der(v[i]) locals.
+* "discrete": true -> a discrete state of a sampled-data controller (variability
+  "discrete", start value at instantiation / reset): not computed by
+  model_evaluate but advanced once per co-simulation step by model_sample()
+  (vr.h: N_DISCRETE, DISCRETE_VR); give it "depends": [] (it depends on no
+  current input).
 * Outputs depend on all states (models with states) or on all inputs (models
   without states, i.e. direct feedthrough); derivatives depend on states and
   inputs. "depends": [base names...] overrides this for an output,
@@ -109,7 +114,8 @@ def build(decl):
                        causality=caus, unit=var.get("unit"),
                        description=var.get("description", ""),
                        start=None if start is None else start[k],
-                       state=bool(var.get("state")), depends=var.get("depends"),
+                       state=bool(var.get("state")), discrete=bool(var.get("discrete")),
+                       depends=var.get("depends"),
                        min=var.get("min"), max=var.get("max"),
                        derivative_of=None, der_depends=var.get("der_depends"))
             if typ == "Real":
@@ -120,6 +126,8 @@ def build(decl):
                 int_vr += 1
             else:
                 raise ValueError("unsupported type " + typ)
+            if s.discrete and (s.state or s.start is None or caus not in ("output", "local") or typ != "Real"):
+                raise ValueError(f"{var['name']}: a discrete state is a Real output or local with a start value")
             scalars.append(s)
             if s.state:
                 states.append(s)
@@ -128,7 +136,8 @@ def build(decl):
     for st in states:
         d = Scalar(name=f"der({st.name})", cname=f"der_{st.cname}", base=f"der({st.base})",
                    type="Real", causality="local", unit=None,
-                   description=f"derivative of {st.name}", start=None, state=False, min=None, max=None,
+                   description=f"derivative of {st.name}", start=None, state=False, discrete=False,
+                   min=None, max=None,
                    depends=st.der_depends, derivative_of=st)
         d.vr = real_vr
         real_vr += 1
@@ -142,7 +151,7 @@ def build(decl):
 def variability(s):
     if s.causality == "parameter":
         return "fixed"
-    if s.type == "Integer":
+    if s.type == "Integer" or s.discrete:
         return "discrete"
     return "continuous"
 
@@ -479,7 +488,12 @@ def write_header(decl, scalars, states, ders, n_real, n_int, guid, token3):
         H.append("static const int INTEGER_START[1] = {0};")
         H.append('static const char *const INTEGER_NAME[1] = {""};')
         H.append("static const unsigned char INTEGER_KIND[1] = {0};")
-    computed = [s for s in reals if s.causality in ("output", "local") and not s.state]
+    computed = [s for s in reals if s.causality in ("output", "local") and not s.state and not s.discrete]
+    discrete = [s for s in reals if s.discrete]
+    H.append("/* discrete states (advanced by model_sample once per co-simulation step) */")
+    H.append(f"#define N_DISCRETE {len(discrete)}")
+    H.append("static const unsigned DISCRETE_VR[N_DISCRETE > 0 ? N_DISCRETE : 1] = {"
+             + (", ".join(str(s.vr) for s in discrete) or "0") + "};")
     H.append("/* values computed by model_evaluate (outputs and locals that are not states): checked for finiteness */")
     H.append(f"#define N_COMPUTED {len(computed)}")
     H.append("static const unsigned COMPUTED_VR[N_COMPUTED > 0 ? N_COMPUTED : 1] = {"

@@ -24,9 +24,10 @@ def controller_fmu(law, sc: Scenario) -> tuple[str, dict]:
         if isinstance(law, SlidingModeTracking):
             return "SpacecraftSMC", dict(base, **{"lambda": law.gains.lambda_, "k_s": law.gains.k_s})
         if isinstance(law, MRPFeedback):
-            if np.any(law.gains.K_I):
-                raise ValueError("fmu backend: SpacecraftMRPFeedback has no integral term (K_I must be 0)")
-            return "SpacecraftMRPFeedback", dict(base, K=law.gains.K, P=law.gains.P.reshape(9))
+            par = dict(base, K=law.gains.K, P=law.gains.P.reshape(9))
+            if np.any(law.gains.K_I):  # the integral term: a discrete state advanced in the FMU's doStep
+                par.update(K_I=law.gains.K_I.reshape(9), integral_limit=law.gains.integral_limit)
+            return "SpacecraftMRPFeedback", par
         if isinstance(law, QuaternionSlidingMode):
             g = law.gains
             return "SpacecraftQuaternionSMC", dict(base, k=g.k, G=g.G, epsilon=g.epsilon)
