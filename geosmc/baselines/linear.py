@@ -2,7 +2,7 @@
 every controller so that the poles are comparable:
 
 * spacecraft: x = log(R_e)^∨, δω = Ω − R_eᵀω_d; reference at rest (R_d = I, ω_d = 0), zero inertial momentum
-  (φ̇ = −A⁻¹Ω); ẋ = J_r⁻¹(x)δω, δω̇ = Ω̇ = −Aφ̈ (ṗ = 0).
+  (φ̇ = −A⁻¹Ω); ẋ = J_r⁻¹(x)δω, δω̇ = Ω̇ = −Aφ̈ (ṗ = 0); a law's controller state (MRP PID: I = K∫σ dt) is appended.
 * unicycle: z = log(g_e)^∨, δ = σ̇ − σ̇_d along a straight-line reference at speed ν (the error system is then
   time-invariant for every law here); ż = H(z)(ξ − Ad_{g_e⁻¹}ξ_d), δ̇ = σ̈ = 𝕄̄⁻¹τ.
 
@@ -20,19 +20,31 @@ from ..lie import SE2, SO3
 
 
 def spacecraft_field(law):
+    """A law with a sampled-data controller state x_c (the MRP integral) adds it to the state, with the
+    continuous-time rate its update discretizes (``law.controller_state_rate``; anti-windup clip inactive)."""
     sc = law.system
     A, ref = sc.A(), Reference(np.eye(3), np.zeros(3), np.zeros(3))
+    init = getattr(law, "initial_controller_state", None)
+    xc0 = None if init is None else init()
+    nc = 0 if xc0 is None else len(xc0)
 
     def f(t, state, u, params=None):
         x, dw = np.asarray(state[:3], float), np.asarray(state[3:6], float)
         R = SO3.exp(x)
         p = np.zeros(3)
         phi_dot = np.linalg.solve(A, -dw)
-        tau, _ = law.evaluate(R, np.zeros(3), phi_dot, p, ref, check=False)
+        if nc:
+            xc = np.asarray(state[6:6 + nc], float)
+            tau, d = law.evaluate(R, np.zeros(3), phi_dot, p, ref, check=False, controller_state=xc)
+        else:
+            tau, _ = law.evaluate(R, np.zeros(3), phi_dot, p, ref, check=False)
         phi_dd = sc.shape_acceleration(np.zeros(3), phi_dot, dw, p, tau + np.asarray(u, float).reshape(3))
-        return np.concatenate([SO3.right_jacobian_inv(x) @ dw, -A @ phi_dd])
+        out = [SO3.right_jacobian_inv(x) @ dw, -A @ phi_dd]
+        if nc:
+            out.append(law.controller_state_rate(xc, d))
+        return np.concatenate(out)
 
-    return f, 6, 3
+    return f, 6 + nc, 3
 
 
 def unicycle_field(law, nu: float):

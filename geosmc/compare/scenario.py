@@ -191,6 +191,7 @@ def make_controllers(sc: Scenario, names=None, gain_rule: str = "rate") -> dict:
         geo = SlidingModeTracking(sc.system, SO3LogController(), SlidingModeGains(g["lambda"], g["k_s"], sc.tau_max))
         alpha, beta = rule.spacecraft_budget(geo)
         family = {"mrp_pd": lambda a: MRPFeedback(sc.system, rule.mrp_gains(sc.system.J, a, beta, sc.tau_max)),
+                  "mrp_pid": lambda a: MRPFeedback(sc.system, rule.mrp_pid_gains(sc.system.J, a, beta, sc.tau_max)),
                   "quaternion_smc": lambda a: QuaternionSlidingMode(
                       sc.system, rule.quaternion_smc_gains(sc.system.J, a, beta, sc.tau_max))}
     else:
