@@ -339,3 +339,24 @@ def test_mrp_pid_rule_places_the_integral_pole(J):
     assert len(rates) == 9
     np.testing.assert_allclose(rates[:3], alpha / 4, rtol=1e-5)
     assert rates[3] > 0.5 * alpha
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_fmu_non_finite_integral_is_refused_and_rolled_back(fmu_dir, version):
+    """A step whose update overflows (K h = 2 · 1e308 = Inf, so K h σ is Inf or NaN) is refused with a message
+    naming the discrete state, and the integral keeps its value."""
+    from geosmc.cosim.master import FMUError
+
+    sz = math.tan(0.075)
+    inst = _inst(fmu_dir, version, None)
+    try:
+        inst.initialize(dict(CTL))
+        inst.set("R", rz(0.3).ravel())
+        _step(inst, 0.0, 0.5)
+        before = inst.get("int_sigma")
+        np.testing.assert_allclose(before, [0.0, 0.0, sz], rtol=1e-14, atol=0)
+        with pytest.raises(FMUError, match=r"discrete state int_sigma\[\d\] became non-finite"):
+            _step(inst, 0.5, 1e308)
+        np.testing.assert_array_equal(inst.get("int_sigma"), before)
+    finally:
+        inst.close()
