@@ -7,7 +7,8 @@ Law (Schaub & Junkins' MRP tracking law with reaction wheels, V = ½δωᵀ[I]δ
 with σ = σ_B/R the MRP of the attitude error R_e = R_dᵀR (shadow set: |σ| ≤ 1), δω = ω − ω_r (body frame),
 [I] = J (hub inertia, wheels' spin inertia excluded, as [I_RW]), [G_s] = I₃, u_s = τ (the wheel motor torques).
 
-Integral term (Schaub & Junkins §8.4.3, the integral measure of their nonlinear integral feedback, Eq. (8.104)):
+Integral term (Schaub & Junkins, Example 8.14 with the integral measure of their nonlinear integral feedback,
+Eq. (8.104), as Basilisk's mrpFeedback documentation cites them):
     z = K∫σ dt + [I](δω − δω₀),   δω₀ = 0 (as Basilisk's module hard-codes it),
 so ż = Kσ + [I]δω̇ and, with the gyroscopic term cancelled exactly as above ([I]δω̇ = −Kσ − [P]δω − [P][K_I]z),
 V = ½δωᵀ[I]δω + 2K ln(1 + σᵀσ) + ½zᵀ[K_I]z has V̇ = −(δω + [K_I]z)ᵀ[P](δω + [K_I]z) ≤ 0 for a symmetric

@@ -360,3 +360,45 @@ def test_fmu_non_finite_integral_is_refused_and_rolled_back(fmu_dir, version):
         np.testing.assert_array_equal(inst.get("int_sigma"), before)
     finally:
         inst.close()
+
+
+def test_lyapunov_rate_with_integral_measured():
+    """dW/dt = −(δω + [K_I]z)ᵀ[P](δω + [K_I]z) of W = ½δωᵀJδω + 2K ln(1 + σᵀσ) + ½zᵀ[K_I]z (module docstring),
+    against the central difference of W along the plant flow with τ held and the continuous integral İ = Kσ
+    (tracking reference, random state, a full SPD K_I)."""
+    from geosmc.references import MultiAxisTracking
+    from geosmc.simulate.simulator import ClosedLoop
+
+    rng = np.random.default_rng(21)
+    sc = Spacecraft()
+    A = rng.normal(size=(3, 3))
+    KI = 0.02 * (A @ A.T + np.eye(3))
+    law = MRPFeedback(sc, MRPFeedbackGains(K=0.7, P=20.0, K_I=KI))
+    ref = MultiAxisTracking(amp=(0.3, 0.2, 0.4), freq=(0.05, 0.07, 0.03))
+    t, dt = 11.0, 1e-2
+    R = ref(t).g_d @ SO3.exp(rng.normal(size=3) * 0.3)
+    phi_dot = rng.normal(size=3) * 50.0
+    x0 = InitialState(R, np.zeros(3), phi_dot, sc.momentum(rng.normal(size=3) * 0.01, phi_dot))
+    I0 = rng.normal(size=3) * 0.5
+    cl = ClosedLoop(law, ref)
+    y = cl.pack(x0)
+    tau, d = cl.control(t, y, I0)
+    Idot = law.controller_state_rate(I0, d)
+
+    def W_after(h):
+        yy, n = y.copy(), 20
+        s = h / n
+        for i in range(n):  # RK4 with τ held
+            ti = t + i * s
+            k1 = cl.plant_rhs(ti, yy, tau)
+            k2 = cl.plant_rhs(ti + s / 2, yy + s / 2 * k1, tau)
+            k3 = cl.plant_rhs(ti + s / 2, yy + s / 2 * k2, tau)
+            k4 = cl.plant_rhs(ti + s, yy + s * k3, tau)
+            yy = yy + s / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        U, _, Vt = np.linalg.svd(yy[:9].reshape(3, 3))
+        yy[:9] = (U @ Vt).reshape(9)
+        return cl.control(t + h, yy, I0 + h * Idot)[1]["W"]
+
+    measured = (W_after(dt) - W_after(-dt)) / (2 * dt)
+    assert d["dW_dt_theory"] < 0
+    assert measured == pytest.approx(d["dW_dt_theory"], rel=1e-4)
