@@ -1,5 +1,6 @@
 """Baseline controllers with the geometric law's interface (evaluate(g, r, rdot, p, ref) -> (tau, diag)):
-spacecraft — MRP PD feedback with feed-forward (Schaub & Junkins) and quaternion sliding mode with a boundary layer
+spacecraft — MRP PD feedback with feed-forward (Schaub & Junkins; ``mrp_pid``: with the integral term, a sampled-data
+controller state) and quaternion sliding mode with a boundary layer
 (Crassidis & Markley); unicycle — Kanayama et al. (1990) and Samson's time-varying tracker, each with a torque-level
 backstepping inner loop. Gains: geosmc.baselines.gains (one rule, documented there)."""
 from .kanayama import KanayamaGains, KanayamaTracking
@@ -17,6 +18,7 @@ CONTROLLERS = {
     "spacecraft": {
         "geometric_smc": None,
         "mrp_pd": lambda S, a, b, tau_max, ctx: MRPFeedback(S, _rule.mrp_gains(S.J, a, b, tau_max)),
+        "mrp_pid": lambda S, a, b, tau_max, ctx: MRPFeedback(S, _rule.mrp_pid_gains(S.J, a, b, tau_max)),
         "quaternion_smc": lambda S, a, b, tau_max, ctx: QuaternionSlidingMode(
             S, _rule.quaternion_smc_gains(S.J, a, b, tau_max)),
     },
