@@ -1,10 +1,13 @@
 """The FMU backend of compare: every controller as its controller FMU (SpacecraftSMC, SpacecraftMRPFeedback,
 SpacecraftQuaternionSMC; UnicycleSMC, UnicycleKanayama, UnicycleSamson) co-simulated by geosmc.cosim with the plant
 FMU (Spacecraft3RW / Unicycle) and the reference FMU (AttitudeReference / Lemniscate), recorded at every
-communication step so that the metrics see every held torque. In the robust case the spacecraft's loop is the one
-``geosmc simulate`` runs (geosmc.cosim.scenarios.spacecraft_connections / spacecraft_robustness_parameters): the
-plant's environment parameters, the AttitudeSensor FMU between plant and controller when sensor noise is on, the
-controller FMU's J its model (controller.J), for every controller FMU alike."""
+communication step so that the metrics see every held torque. In the robust case the loop is the one
+``geosmc simulate`` runs, for every controller FMU alike: the spacecraft's (geosmc.cosim.scenarios
+spacecraft_connections / spacecraft_robustness_parameters) with the plant's environment parameters, the
+AttitudeSensor FMU between plant and controller when sensor noise is on and the controller FMU's J its model
+(controller.J); the unicycle's (unicycle_connections / unicycle_robustness_parameters) with the Unicycle's wheel
+torque limit tau_max and the PoseSensor FMU between plant and controller when pose noise is on. With a sensor the
+recorded error is the true pose's (from the plant's and the reference's outputs), not the controller's."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -100,20 +103,21 @@ def run_fmu(sc: Scenario, law, t_end: float, fmu_dir=DEFAULT_FMU_DIR) -> dict:
         if sensor is not None:
             instances.append("AttitudeSensor")
     else:
+        from ..cosim.scenarios import unicycle_connections, unicycle_robustness_parameters
+
         plant = "Unicycle"
-        if inputs:
-            raise ValueError(f"fmu backend: the unicycle's robustness inputs ({', '.join(inputs)}) are not wired "
-                             "into the FMU loop")
         if np.any(x0.rdot0) or np.any(x0.r0):
             raise ValueError("fmu backend: the Unicycle FMU starts at sigma = sigma_dot = 0")
-        if sc.tau_max > 0:
-            raise ValueError("fmu backend: the Unicycle FMU has no torque limit (plant.tau_max must be 0)")
+        if sc.tau_max > 0:  # a limit the controller knows; the plant's own (plant.tau_max) is a robustness input
+            raise ValueError("fmu backend: the unicycle's controllers know no torque limit here (Scenario.tau_max "
+                             "must be 0; plant.tau_max is the plant's, a robustness input)")
         xx, yy, th = SE2.to_pose(x0.g0)
         ppar = dict(sc.system.params(), x0=xx, y0=yy, theta0=th, h_int=sc.h_int)
-        conns = [(f"{ref}.{v}", f"{ctl}.{v}")
-                 for v in ("x_d", "y_d", "theta_d", "nu_d", "omega_d", "nu_d_dot", "omega_d_dot")]
-        conns += [(f"{plant}.{v}", f"{ctl}.{v}") for v in ("x", "y", "theta", "sigma_dot")]
-        conns += [(f"{ctl}.tau", f"{plant}.tau")]
+        sensor = inputs.get("sensor")
+        conns = unicycle_connections(ctl, sensor is not None)
+        extra = unicycle_robustness_parameters(inputs.get("tau_max", 0.0), sensor, sc.h)
+        if sensor is not None:
+            instances.append("PoseSensor")
     instances.insert(2, plant)
     P = {f"{ref}.{k}": v for k, v in rpar.items()}
     P.update({f"{plant}.{k}": v for k, v in ppar.items()})
@@ -143,5 +147,10 @@ def run_fmu(sc: Scenario, law, t_end: float, fmu_dir=DEFAULT_FMU_DIR) -> dict:
     else:
         rdot = ser(plant, "sigma_dot", 2)
         err = ser(ctl, "pose_error_fro", 0)[:, 0]
+        if "PoseSensor" in instances:  # the controller's error is the measured pose's: the metrics need the true one
+            from ..systems.unicycle import pose_error_fro
+
+            err = pose_error_fro(*(ser(plant, v, 0)[:, 0] for v in ("x", "y", "theta")),
+                                 *(ser(ref, v, 0)[:, 0] for v in ("x_d", "y_d", "theta_d")))
     return {"t": np.asarray(raw.t)[:n], "tau": tau, "rdot": rdot, "err": err, "series": raw.series,
             "controller_fmu": ctl, "wall_time_s": raw.meta["wall_time_s"]}

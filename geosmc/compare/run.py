@@ -45,6 +45,9 @@ class StepLog:
         self.g_d.append(np.array(ref.g_d, float))
         return tau, d
 
+    def __call__(self, g, r, rdot, p, ref):
+        return self.evaluate(g, r, rdot, p, ref)[0]
+
 
 class TruthLog:
     """Wraps a measurement (sensor noise, ``ClosedLoop``'s ``measurement``) and records the true pose g of the plant at
@@ -66,9 +69,6 @@ def true_errors(group, g_d, g) -> np.ndarray:
         M = group.matrix(group.multiply(group.inverse(a), b))
         out.append(float(np.linalg.norm(np.eye(M.shape[0]) - M)))
     return np.array(out)
-
-    def __call__(self, g, r, rdot, p, ref):
-        return self.evaluate(g, r, rdot, p, ref)[0]
 
 
 def peak_torque(sc: Scenario, law, t_end: float) -> float:
@@ -107,7 +107,7 @@ def run_one(sc: Scenario, law, t_end: float | None = None) -> dict:
         if e.size - n_steps != res.t.size:
             raise RuntimeError(f"compare: {e.size} control evaluations for {n_steps} steps + {res.t.size} points")
         res.series["pose_error_fro"] = e[n_steps:]
-    m = metrics(t, err, tau_cmd, tau_app, rdot, sc.h, sc.tau_max)
+    m = metrics(t, err, tau_cmd, tau_app, rdot, sc.h, sc.torque_limit())
     steps = {"t": t, "tau": tau_cmd, "err": np.asarray(err, float)}
     return {"result": res, "metrics": m, "wall_time_s": wall, "case": sc.case, "steps": steps}
 
@@ -119,9 +119,9 @@ def run_one_fmu(sc: Scenario, law, t_end: float | None = None, fmu_dir=None) -> 
 
     t_end = sc.t_end if t_end is None else t_end
     f = run_fmu(sc, law, t_end, DEFAULT_FMU_DIR if fmu_dir is None else fmu_dir)
-    act = sc.actuator()
+    act = sc.applied_actuator(law)  # the plant FMU applies the same limits (its own parameters)
     tau_app = f["tau"] if act is None else np.array([act(a, b) for a, b in zip(f["tau"], f["rdot"])])
-    m = metrics(f["t"], f["err"], f["tau"], tau_app, f["rdot"], sc.h, sc.tau_max)
+    m = metrics(f["t"], f["err"], f["tau"], tau_app, f["rdot"], sc.h, sc.torque_limit())
     stride = max(1, len(f["t"]) // max(sc.n_out - 1, 1))
     sl = slice(None, None, stride)
     series = {"pose_error_fro": f["err"][sl], "tau_norm": np.linalg.norm(f["tau"][sl], axis=1), "tau": f["tau"][sl],

@@ -4,10 +4,14 @@ same SpecError messages), through the system's spec module (geosmc.spec.spacecra
 ``system``, ``reference``, ``initial_state``, ``runner_kwargs``), and the controllers it can run.
 
 Two cases. ``nominal``: the spec with its robustness inputs off (the law knows the plant, no disturbance, no sensor
-noise). ``robust`` (only when the spec sets one): the same scenario with them on. The robustness inputs are the
-runner keyword arguments ``ROBUSTNESS_INPUTS`` of the spec module's ``runner_kwargs`` (the spacecraft's
-``environment(spec)``, ``sensor(spec)`` and ``controller.J``); a system whose spec module gives them is compared in
-both cases without a change here. run.backend is ignored: compare's own ``backend`` argument selects Python or FMU.
+noise, no actuator limit it does not know). ``robust`` (only when the spec sets one): the same scenario with them
+on. The robustness inputs are the runner keyword arguments of the spec module's ``runner_kwargs`` that its
+``ROBUSTNESS_INPUTS`` names (the spacecraft's ``environment(spec)``, ``sensor(spec)`` and ``controller.J``; the
+unicycle's ``tau_max``, the plant's wheel torque limit, and ``sensor(spec)``, the PoseSensor); a system whose spec
+module gives them is compared in both cases without a change here. The spacecraft's plant.tau_max is not one: its
+controllers know the limit and saturate at it (``Scenario.tau_max``) in both cases; the unicycle's is, and its
+controllers are built without a limit (``Scenario.tau_max`` = 0). run.backend is ignored: compare's own
+``backend`` argument selects Python or FMU.
 """
 from __future__ import annotations
 
@@ -18,8 +22,17 @@ import numpy as np
 
 from ..spec.fields import SpecError
 
-# runner_kwargs key -> its value when off (geosmc.spec.<system>.runner_kwargs; the unicycle's once its spec has them)
-ROBUSTNESS_INPUTS = {"environment": {}, "sensor": None, "J_model": None}
+
+def _robustness_inputs() -> dict:
+    from ..spec import spacecraft, unicycle
+
+    return {"spacecraft": dict(spacecraft.ROBUSTNESS_INPUTS), "unicycle": dict(unicycle.ROBUSTNESS_INPUTS)}
+
+
+# system kind -> {runner_kwargs key -> its value when off} (geosmc.spec.<system>.ROBUSTNESS_INPUTS)
+ROBUSTNESS_INPUTS = _robustness_inputs()
+# robustness inputs that Scenario.robust() applies itself (the law's model), not passed to the runner
+MODEL_INPUTS = ("J_model",)
 CASES = ("nominal", "robust")
 
 
@@ -50,7 +63,7 @@ class Scenario:
     h: float
     h_int: float
     n_out: int
-    tau_max: float
+    tau_max: float  # N m, the torque limit the controllers know and saturate at (0 = none; the unicycle's is 0)
     phi_dot_max: float
     geometric: dict  # the geometric law's gains from [controller]
     spec: dict = field(default_factory=dict)
@@ -86,6 +99,11 @@ class Scenario:
             return lambda tau, rdot: np.clip(tau, -self.tau_max, self.tau_max)
         return None
 
+    def torque_limit(self) -> float:
+        """The limit (N m) the applied torque is held to in this case: the plant's wheel torque limit when it is a
+        robustness input in force (the unicycle's plant.tau_max), else the one the controllers know (0 = none)."""
+        return float(self.inputs.get("tau_max", 0.0)) or self.tau_max
+
     def simulate_kwargs(self, law) -> dict:
         """geosmc.simulate keyword arguments of this case's robustness inputs for ``law`` (geosmc.scenarios.twins
         ROBUSTNESS: the same objects ``geosmc simulate`` uses; an ``actuator`` among them replaces the nominal one);
@@ -99,7 +117,13 @@ class Scenario:
             raise ValueError(f"compare: the {self.kind}'s robustness inputs ({', '.join(inputs)}) have no Python "
                              "runner (geosmc.scenarios.twins.ROBUSTNESS)")
         plant = law.system if self.plant is None else self.plant
-        return ROBUSTNESS[self.kind](plant, law.system, self.h, inputs.get("environment"), inputs.get("sensor"))
+        return ROBUSTNESS[self.kind](plant, law.system, self.h,
+                                     **{k: v for k, v in inputs.items() if k not in MODEL_INPUTS})
+
+    def applied_actuator(self, law):
+        """The actuator in force in this case for ``law`` (commanded → applied torque; None = the command): the
+        nominal one, or the one a robustness input brings (the unicycle's wheel torque limit)."""
+        return {"actuator": self.actuator(), **self.simulate_kwargs(law)}["actuator"]
 
 
 def robustness_inputs(spec) -> dict:
@@ -107,8 +131,10 @@ def robustness_inputs(spec) -> dict:
     are not off."""
     from ..spec.run import system_module
 
-    kw = system_module(spec).runner_kwargs(spec)
-    return {k: copy.deepcopy(kw[k]) for k, off in ROBUSTNESS_INPUTS.items() if k in kw and kw[k] not in (off, None, {})}
+    mod = system_module(spec)
+    kw = mod.runner_kwargs(spec)
+    return {k: copy.deepcopy(kw[k]) for k, off in getattr(mod, "ROBUSTNESS_INPUTS", {}).items()
+            if k in kw and kw[k] not in (off, None, {})}
 
 
 def build_scenario(spec, name: str | None = None) -> Scenario:
@@ -128,8 +154,10 @@ def build_scenario(spec, name: str | None = None) -> Scenario:
     system = mod.system(s)
     geometric = {k: v for k, v in c.items() if k not in ("kind", "J")}  # J: the law's model, see Scenario.robust
     model = mod.controller_model(s) if hasattr(mod, "controller_model") else None
+    # a limit the controllers know (the spacecraft's); a plant-side one (the unicycle's) is a robustness input
+    known_tau_max = 0.0 if "tau_max" in getattr(mod, "ROBUSTNESS_INPUTS", {}) else plant.get("tau_max", 0.0)
     return Scenario(label, s.kind, system, mod.reference(s), mod.initial_state(s), run["t_end"], run["h"],
-                    run["h_int"], run["n_out"], plant.get("tau_max", 0.0), plant.get("phi_dot_max", 0.0), geometric,
+                    run["h_int"], run["n_out"], known_tau_max, plant.get("phi_dot_max", 0.0), geometric,
                     copy.deepcopy(s.data), robustness_inputs(s), model=model)
 
 

@@ -44,17 +44,40 @@ def unicycle_cosim(fmu_dir=None, loop: str = "auto", sensor: bool = False) -> Co
     directly either way)."""
     fmus = {"Lemniscate": _fmu(fmu_dir, "Lemniscate"), "UnicycleSMC": _fmu(fmu_dir, "UnicycleSMC"),
             "Unicycle": _fmu(fmu_dir, "Unicycle")}
-    conns = [(f"Lemniscate.{v}", f"UnicycleSMC.{v}")
-             for v in ("x_d", "y_d", "theta_d", "nu_d", "omega_d", "nu_d_dot", "omega_d_dot")]
     if sensor:
         fmus["PoseSensor"] = _fmu(fmu_dir, "PoseSensor")
+    return CoSimulation(fmus, unicycle_connections("UnicycleSMC", sensor), loop=loop)
+
+
+def unicycle_connections(controller: str = "UnicycleSMC", sensor: bool = False) -> list:
+    """The connections of Lemniscate → ``controller`` ⇄ Unicycle (any unicycle controller FMU: they share the
+    plant-facing names x, y, theta, sigma_dot → tau and the reference inputs x_d … omega_d_dot). sensor: x, y, θ
+    reach the controller through the PoseSensor FMU (σ̇ directly)."""
+    conns = [(f"Lemniscate.{v}", f"{controller}.{v}")
+             for v in ("x_d", "y_d", "theta_d", "nu_d", "omega_d", "nu_d_dot", "omega_d_dot")]
+    if sensor:
         conns += [(f"Unicycle.{v}", f"PoseSensor.{v}") for v in ("x", "y", "theta")]
-        conns += [(f"PoseSensor.{v}_meas", f"UnicycleSMC.{v}") for v in ("x", "y", "theta")]
-        conns += [("Unicycle.sigma_dot", "UnicycleSMC.sigma_dot")]
+        conns += [(f"PoseSensor.{v}_meas", f"{controller}.{v}") for v in ("x", "y", "theta")]
+        conns += [("Unicycle.sigma_dot", f"{controller}.sigma_dot")]
     else:
-        conns += [(f"Unicycle.{v}", f"UnicycleSMC.{v}") for v in ("x", "y", "theta", "sigma_dot")]
-    conns += [("UnicycleSMC.tau", "Unicycle.tau")]
-    return CoSimulation(fmus, conns, loop=loop)
+        conns += [(f"Unicycle.{v}", f"{controller}.{v}") for v in ("x", "y", "theta", "sigma_dot")]
+    conns += [(f"{controller}.tau", "Unicycle.tau")]
+    return conns
+
+
+def unicycle_robustness_parameters(tau_max: float = 0.0, sensor: dict | None = None, h: float = 1e-3) -> dict:
+    """The FMU parameters of the unicycle's robustness inputs: ``tau_max`` (N m per wheel, the Unicycle's wheel
+    torque limit; set only when on, its start value 0 = off) and ``sensor`` ({seed, sigma_p m, sigma_theta rad}, the
+    PoseSensor's, one sample per communication step h s); {} when both are off (geosmc.scenarios.twins
+    unicycle_robustness is the Python side)."""
+    P = {}
+    if tau_max:
+        P["Unicycle.tau_max"] = tau_max
+    if sensor is not None:
+        P.update({"PoseSensor.seed": int(sensor.get("seed", 0)), "PoseSensor.h": h,
+                  "PoseSensor.sigma_p": sensor.get("sigma_p", 0.0),
+                  "PoseSensor.sigma_theta": sensor.get("sigma_theta", 0.0)})
+    return P
 
 
 def unicycle_parameters(h: float = 1e-3, gains=None, *, x0=None, params: dict | None = None,
@@ -76,12 +99,7 @@ def unicycle_parameters(h: float = 1e-3, gains=None, *, x0=None, params: dict | 
     P.update({"Unicycle.x0": x0[0], "Unicycle.y0": x0[1], "Unicycle.theta0": x0[2], "Unicycle.h_int": h_int})
     if any(sigma0) or any(sigma_dot0):  # FMU parameters sigma0, sigma_dot0 (set only when used)
         P.update({"Unicycle.sigma0": list(sigma0), "Unicycle.sigma_dot0": list(sigma_dot0)})
-    if tau_max:  # the plant's wheel torque limit (start value 0 = off; set only when used)
-        P["Unicycle.tau_max"] = tau_max
-    if sensor is not None:
-        P.update({"PoseSensor.seed": int(sensor.get("seed", 0)), "PoseSensor.h": h,
-                  "PoseSensor.sigma_p": sensor.get("sigma_p", 0.0),
-                  "PoseSensor.sigma_theta": sensor.get("sigma_theta", 0.0)})
+    P.update(unicycle_robustness_parameters(tau_max, sensor, h))
     if controller != "geometric_smc":  # the Integer parameter kinematic (start value 1) is set only when used
         P["UnicycleSMC.kinematic"] = FMU_KINEMATIC[controller]
     for k in CONTROLLERS[controller]:  # the spec's names are the FMU's

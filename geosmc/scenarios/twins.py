@@ -28,7 +28,7 @@ def unicycle_python(t_end: float = 20.0, h: float = 1e-3, gains=None, n_out: int
     from ..simulate.simulator import InitialState, simulate
     from ..spec.unicycle import kinematic_controller
     from ..systems import Unicycle
-    from ..systems.unicycle import PoseSensorNoise, pose_error_fro, wheel_torque_limit
+    from ..systems.unicycle import pose_error_fro
 
     _, p0, x00, l0 = paper_defaults()
     g = unicycle_gains(controller, gains)
@@ -38,12 +38,11 @@ def unicycle_python(t_end: float = 20.0, h: float = 1e-3, gains=None, n_out: int
     ref = Lemniscate(**dict(l0, **(lemniscate or {}))) if reference is None else reference
     x0 = x00 if x0 is None else x0
     ic = InitialState(SE2.from_pose(*x0), np.asarray(sigma0, float), np.asarray(sigma_dot0, float), np.zeros(0))
-    noise = None if sensor is None else PoseSensorNoise(int(sensor.get("seed", 0)), sensor.get("sigma_p", 0.0),
-                                                        sensor.get("sigma_theta", 0.0), h)
+    rob = unicycle_robustness(uni, uni, h, tau_max, sensor)
+    noise = rob["measurement"]
     res = simulate(law, ref, ic, t_end, n_out=n_out, sample_time=h, plant_integrator=plant_integrator,
                    substep=min(h, 1e-3) if substep is None else substep, delay_steps=delay_steps,
-                   progress=progress, actuator=wheel_torque_limit(tau_max) if tau_max != 0 else None,
-                   measurement=noise)
+                   progress=progress, actuator=rob.get("actuator"), measurement=noise)
     if noise is not None:  # the law's diagnostics are of the measured pose; the true pose's error as the FMU run's
         poses = np.array([SE2.to_pose(ref(t).g_d) for t in res.t])
         meas = np.array([noise.measure(t, x, y, th) for t, x, y, th in zip(res.t, res["x"], res["y"], res["theta"])])
@@ -107,6 +106,24 @@ def spacecraft_robustness(plant, model, h: float, environment: dict | None = Non
                 int(sensor.get("seed", 0)), sensor.get("sigma_R", 0.0), sensor.get("sigma_Omega", 0.0), h)}
 
 
-# system kind -> the function giving simulate()'s keyword arguments of its robustness inputs (same signature as
-# spacecraft_robustness); geosmc.compare runs every controller through it
-ROBUSTNESS = {"spacecraft": spacecraft_robustness}
+def unicycle_robustness(plant, model, h: float, tau_max: float = 0.0, sensor: dict | None = None) -> dict:
+    """``simulate`` keyword arguments of the unicycle's robustness inputs, for any law (plant and model are the same
+    Unicycle: the controller's model is the plant's): ``tau_max`` (N m per wheel, 0 = off: the ``actuator``
+    ``wheel_torque_limit``, given only when on — the controller does not know it) and ``sensor`` ({seed, sigma_p m,
+    sigma_theta rad}: the ``PoseSensorNoise`` of the PoseSensor FMU, one sample per step h s; None = the law reads
+    the plant). What ``unicycle_fmu`` sets as FMU parameters (geosmc.cosim.scenarios
+    unicycle_robustness_parameters)."""
+    from ..systems.unicycle import PoseSensorNoise, wheel_torque_limit
+
+    if plant is not model:
+        raise ValueError("unicycle: the controller's model is the plant (no model-mismatch input)")
+    out = {"measurement": None if sensor is None else PoseSensorNoise(
+        int(sensor.get("seed", 0)), sensor.get("sigma_p", 0.0), sensor.get("sigma_theta", 0.0), h)}
+    if tau_max != 0:  # a negative value is wheel_torque_limit's ValueError, never silently off
+        out["actuator"] = wheel_torque_limit(tau_max)
+    return out
+
+
+# system kind -> the function giving simulate()'s keyword arguments of its robustness inputs ((plant, model, h,
+# **inputs): the spec module's ROBUSTNESS_INPUTS but the model's); geosmc.compare runs every controller through it
+ROBUSTNESS = {"spacecraft": spacecraft_robustness, "unicycle": unicycle_robustness}

@@ -45,6 +45,9 @@ PLANT = {
     "noise_seed": (seed31(), _SLEW["plant"].get("noise_seed", 0)),
 }
 ENVIRONMENT = ("tau_dist", "tau_dist_amp", "tau_dist_freq", "orbit_rate", "friction_coulomb", "friction_viscous")
+# the runner_kwargs keys that are robustness inputs (what the controller does not know) -> their value when off
+# (geosmc.compare's robust case); plant.tau_max is not one: the controller knows it and saturates at it too
+ROBUSTNESS_INPUTS = {"environment": {}, "sensor": None, "J_model": None}
 CONTROLLERS = {
     "geometric_smc": {"lambda": (positive(), _SLEW["controller"]["lambda"]),
                       "k_s": (positive(), _SLEW["controller"]["k_s"]),

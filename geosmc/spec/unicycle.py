@@ -40,6 +40,9 @@ PLANT.update({  # robustness inputs, 0 = off (absent from the paper's spec: its 
     "heading_noise": (real(0.0, 10.0), _PAPER["plant"].get("heading_noise", 0.0)),
     "noise_seed": (seed31(), _PAPER["plant"].get("noise_seed", 0)),
 })
+# the runner_kwargs keys that are robustness inputs (the plant's wheel torque limit and the PoseSensor, which the
+# controller does not know) -> their value when off (geosmc.compare's robust case)
+ROBUSTNESS_INPUTS = {"tau_max": 0.0, "sensor": None}
 # spec key (= UnicycleSMC FMU parameter) -> SE2SmoothController argument
 SMOOTH_ARGS = {"smooth_k_1": "k_1", "smooth_k_2": "k_2", "k_12": "k_12", "c_nu": "c_nu", "c_omega": "c_omega"}
 
