@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..systems.spacecraft import J_DEFAULT, JS_DEFAULT
+from ..systems.spacecraft import J_DEFAULT, JS_DEFAULT, tracking_errors
 from ..systems.unicycle import pose_error_fro
 from ..spec.defaults import kinematic_keys as _kinematic_keys
 from ..spec.defaults import merge_gains as _gains
@@ -262,7 +262,9 @@ def spacecraft_fmu(mode: str = "slew", t_end: float = 200.0, h: float = 1e-2, la
     tau_dist_freq, orbit_rate, friction_coulomb, friction_viscous} (see ``SpacecraftEnvironment``; unset = off).
     J_model: the controller's hub inertia when it differs from the plant's J (model mismatch; default J).
     sensor: {seed, sigma_R (rad), sigma_Omega (rad/s)}: the controller measures through the AttitudeSensor FMU
-    (noise sampled every h; ``sim`` must then be a ``spacecraft_cosim(sensor=True)``).
+    (noise sampled every h; ``sim`` must then be a ``spacecraft_cosim(sensor=True)``). ``pose_error_fro`` and
+    ``xi_e_norm`` are always the true attitude's (the plant's R, Ω against the reference); with a sensor
+    ``pose_error_fro_measured`` and ``xi_e_norm_measured`` are those of what the controller measured.
     """
     J = np.asarray(J, float)
     h_int = min(h, 1e-3) if h_int is None else h_int
@@ -273,17 +275,18 @@ def spacecraft_fmu(mode: str = "slew", t_end: float = 200.0, h: float = 1e-2, la
     raw = (sim or spacecraft_cosim(fmu_dir, loop, sensor=sensor is not None)).run(t_end, h, n_out=n_out,
                                                                                   stride=stride, parameters=P)
     plant, ctl, ref = _strip(raw, "Spacecraft3RW"), _strip(raw, "SpacecraftSMC"), _strip(raw, "AttitudeReference")
-    R = plant["R"].reshape(-1, 3, 3)
-    Rd = ref["R_d"].reshape(-1, 3, 3)
-    Re = np.einsum("nji,njk->nik", Rd, R)  # R_dᵀ R
-    pose_err = np.linalg.norm(np.eye(3) - Re, axis=(1, 2))
-    xi_e = plant["Omega"] - np.einsum("nji,nj->ni", Re, ref["Omega_d"])  # Ω − R_eᵀ Ω_d
+    # the true attitude's errors (the plant's R, Ω; the controller's are the measured ones under sensor noise)
+    pose_err, xi_e = tracking_errors(plant["R"], plant["Omega"], ref["R_d"], ref["Omega_d"])
     tau = ctl["tau"]
     series = {
         "pose_error_fro": pose_err, "xi_e_norm": np.linalg.norm(xi_e, axis=1),
         "varsigma_norm": ctl["varsigma_norm"], "tau_norm": np.linalg.norm(tau, axis=1),
         "V_G": ctl["V_G"], "W": ctl["W"], "tau": tau, "attitude_error": ctl["attitude_error"], "xi_e": xi_e,
     }
+    if sensor is not None:  # the errors of what the controller measured (as the unicycle's pose_error_fro_measured)
+        meas = _strip(raw, "AttitudeSensor")
+        e_m, xi_m = tracking_errors(meas["R_meas"], meas["Omega_meas"], ref["R_d"], ref["Omega_d"])
+        series["pose_error_fro_measured"], series["xi_e_norm_measured"] = e_m, np.linalg.norm(xi_m, axis=1)
     for k in ("R", "q", "Omega", "phi", "phi_dot", "p", "h_inertial"):
         series[k] = plant[k]
     for k in ("R_d", "Omega_d", "Omega_d_dot"):

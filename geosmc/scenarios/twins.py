@@ -63,7 +63,9 @@ def spacecraft_python(mode: str = "slew", t_end: float = 20.0, h: float = 1e-2, 
                       substep: float | None = None, delay_steps: int = 0, progress: bool = False,
                       environment: dict | None = None, J_model=None, sensor: dict | None = None):
     """The same spacecraft problem on the Python simulator, sampled-data (ZOH at h); environment, J_model and sensor
-    (``AttitudeSensorNoise``) as in ``spacecraft_fmu``."""
+    (``AttitudeSensorNoise``) as in ``spacecraft_fmu``; with a sensor ``pose_error_fro``, ``xi_e`` and
+    ``xi_e_norm`` are the true attitude's errors and ``pose_error_fro_measured``, ``xi_e_norm_measured`` the
+    law's, as there."""
     from ..control import SlidingModeGains, SlidingModeTracking
     from ..kinematic import SO3LogController
     from ..lie import SO3
@@ -85,10 +87,20 @@ def spacecraft_python(mode: str = "slew", t_end: float = 20.0, h: float = 1e-2, 
     R0 = SO3.from_quaternion(q / np.linalg.norm(q))
     ic = InitialState(R0, np.zeros(3), np.asarray(phi_dot0, float), sc.momentum(Omega0, phi_dot0))
     act = wheel_actuator(tau_max, phi_dot_max) if (tau_max > 0 or phi_dot_max > 0) else None
-    return simulate(law, ref, ic, t_end, n_out=n_out, sample_time=h, actuator=act,
-                    plant_integrator=plant_integrator, substep=min(h, 1e-3) if substep is None else substep,
-                    delay_steps=delay_steps, progress=progress,
-                    **spacecraft_robustness(sc, model, h, environment, sensor))
+    res = simulate(law, ref, ic, t_end, n_out=n_out, sample_time=h, actuator=act,
+                   plant_integrator=plant_integrator, substep=min(h, 1e-3) if substep is None else substep,
+                   delay_steps=delay_steps, progress=progress,
+                   **spacecraft_robustness(sc, model, h, environment, sensor))
+    if sensor is not None:  # the law's diagnostics are of the measured attitude; the true one's as the FMU run's
+        from ..systems.spacecraft import tracking_errors
+
+        refs = [ref(t) for t in res.t]
+        e, xi_e = tracking_errors(res["R"], res["Omega"], [r.g_d for r in refs], [r.xi_d for r in refs])
+        res.series["pose_error_fro_measured"] = res.series["pose_error_fro"]
+        res.series["xi_e_norm_measured"] = res.series["xi_e_norm"]
+        res.series["pose_error_fro"], res.series["xi_e"], res.series["xi_e_norm"] = e, xi_e, np.linalg.norm(xi_e,
+                                                                                                             axis=1)
+    return res
 
 
 def spacecraft_robustness(plant, model, h: float, environment: dict | None = None, sensor: dict | None = None) -> dict:

@@ -140,6 +140,16 @@ class SpacecraftEnvironment:
         return np.asarray(tau, float) - self.friction(rdot) - self.system._A.T @ text, text
 
 
+def tracking_errors(R, Omega, R_d, Omega_d) -> tuple:
+    """(‖I − R_e‖_F, ξ_e) of the attitude R (n×3×3 or n×9, body → inertial) and body rate Ω (n×3, rad/s) against the
+    reference R_d, Ω_d: R_e = R_dᵀR and ξ_e = Ω − R_eᵀΩ_d (rad/s), the law's pose_error_fro and ξ_e (Section 5.1)
+    evaluated on whatever pose is given — the plant's true one under sensor noise."""
+    R, Rd = np.asarray(R, float).reshape(-1, 3, 3), np.asarray(R_d, float).reshape(-1, 3, 3)
+    Re = np.einsum("nji,njk->nik", Rd, R)  # R_dᵀ R
+    xi_e = np.asarray(Omega, float) - np.einsum("nji,nj->ni", Re, np.asarray(Omega_d, float))  # Ω − R_eᵀ Ω_d
+    return np.linalg.norm(np.eye(3) - Re, axis=(1, 2)), xi_e
+
+
 class AttitudeSensorNoise:
     """The AttitudeSensor FMU's measurement in Python (same generator, see fmu_src/AttitudeSensor/model.c):
     R_meas = R exp(hat(sigma_R n₀₋₂)), Ω_meas = Ω + sigma_Omega n₃₋₅, with the six standard normals a function of

@@ -157,6 +157,27 @@ def test_closed_loop_with_sensor_noise_matches_python(fmu_dir):
     assert np.max(np.abs(off["tau"] - f["tau"])) / np.max(np.abs(f["tau"])) > 1e-3  # the noise acts
 
 
+def test_sensor_noise_records_the_true_errors_on_both_backends(fmu_dir):
+    """Under sensor noise both backends record the TRUE attitude's errors: pose_error_fro = ‖I − R_dᵀR‖_F and
+    ξ_e = Ω − R_eᵀΩ_d of the plant's R, Ω (Python's plant outputs) against the reference FMU's R_d, Ω_d; the
+    measured ones (under their own names) differ by about the noise, and agree between the backends too."""
+    n = int(round(KW["t_end"] / KW["h"]))
+    f = spacecraft_fmu(fmu_dir=fmu_dir, n_out=None, h_int=0.1, sensor=SENSOR, **KW)
+    p = spacecraft_python(n_out=n + 1, substep=0.1, sensor=SENSOR, **KW)
+    R, Om = np.asarray(p["R"]).reshape(-1, 3, 3), np.asarray(p["Omega"])
+    Rd, Omd = np.asarray(f["R_d"]).reshape(-1, 3, 3), np.asarray(f["Omega_d"])
+    e = np.array([np.linalg.norm(np.eye(3) - a.T @ b) for a, b in zip(Rd, R)])
+    xi = np.array([np.linalg.norm(w - (a.T @ b).T @ wd) for a, b, w, wd in zip(Rd, R, Om, Omd)])
+    for res in (p, f):
+        assert np.max(np.abs(res["pose_error_fro"] - e)) < 1e-9 * np.max(e)
+        assert np.max(np.abs(res["xi_e_norm"] - xi)) < 1e-9 * np.max(xi)
+        # σ_R = 1e-3 rad per axis: the measured error is off by ~ 2 σ_R ‖n‖, far above rounding
+        assert np.median(np.abs(res["pose_error_fro_measured"] - e)) > 1e-4
+        assert np.median(np.abs(res["xi_e_norm_measured"] - xi)) > 1e-6
+    for k in ("pose_error_fro_measured", "xi_e_norm_measured"):
+        assert np.max(np.abs(f[k] - p[k])) < 1e-9 * np.max(np.abs(p[k])), k
+
+
 def test_sensor_noise_is_standard_normal_reproducible_and_seeded(fmu_dir):
     """The AttitudeSensor alone with R = I, Ω = 0 (its start values) outputs pure noise: log(R_meas)/σ_R and
     Ω_meas/σ_Ω over 4000 steps have mean 0, variance 1, no correlation between axes or successive steps (4σ
