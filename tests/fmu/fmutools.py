@@ -7,7 +7,8 @@ import numpy as np
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 # GEOSMC_TEST_FMU_DIR: run the FMU tests against another build (e.g. one of an older commit)
 FMU_DIR = os.environ.get("GEOSMC_TEST_FMU_DIR") or os.path.join(ROOT, "build", "fmus")
-MODELS = ["Spacecraft3RW", "SpacecraftSMC", "AttitudeReference", "Unicycle", "UnicycleSMC", "Lemniscate"]
+MODELS = ["Spacecraft3RW", "SpacecraftSMC", "AttitudeReference", "Unicycle", "UnicycleSMC", "Lemniscate",
+          "AttitudeSensor", "PoseSensor"]
 
 
 class Inst:

@@ -56,6 +56,9 @@ START = {
     "Spacecraft3RW": {"Omega0[1]": 0.05, "Omega0[2]": -0.1, "phi_dot0[3]": 30.0, "tau[1]": 0.05, "h_int": 0.01},
     "UnicycleSMC": {"x": 0.3, "theta": 0.2, "nu_d": 0.1},
     "SpacecraftSMC": {"Omega[1]": 0.01, "phi_dot[2]": 5.0, "R_d[1,1]": 1.0},
+    # noise on, a new sample at every output point (h = the output interval)
+    "AttitudeSensor": {"Omega[1]": 0.01, "sigma_R": 1e-3, "sigma_Omega": 1e-4, "seed": 3, "h": 0.25},
+    "PoseSensor": {"x": 0.3, "theta": 0.2, "sigma_p": 1e-3, "sigma_theta": 1e-2, "seed": 5, "h": 0.25},
 }
 
 

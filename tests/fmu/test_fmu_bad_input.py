@@ -11,9 +11,10 @@ from fmutools import MODELS, expm_so3
 FMI_ERROR = 3
 
 FIRST_INPUT = {"Spacecraft3RW": "tau[2]", "SpacecraftSMC": "Omega_d[3]", "Unicycle": "tau[1]",
-               "UnicycleSMC": "theta_d"}
+               "UnicycleSMC": "theta_d", "AttitudeSensor": "Omega[2]", "PoseSensor": "theta"}
 A_PARAM = {"Spacecraft3RW": "J[2,2]", "SpacecraftSMC": "k_s", "AttitudeReference": "angle",
-           "Unicycle": "rho", "UnicycleSMC": "k_b", "Lemniscate": "w_y"}
+           "Unicycle": "rho", "UnicycleSMC": "k_b", "Lemniscate": "w_y", "AttitudeSensor": "sigma_R",
+           "PoseSensor": "sigma_p"}
 
 
 def outputs_finite(inst):

@@ -124,7 +124,7 @@ def test_substep_cap_boundary(make):
     assert "more than the cap 100000" in inst2.messages()
 
 
-@pytest.mark.parametrize("model", ["Lemniscate", "Unicycle"])
+@pytest.mark.parametrize("model", ["Lemniscate", "Unicycle", "AttitudeSensor", "PoseSensor"])
 @pytest.mark.parametrize("kind", ["skip", "repeat"])
 def test_time_check_absolute_at_large_t(make, model, kind):
     """At t = 1e6 s a step that skips one step of 1 ms (or repeats one) is refused; the grid itself is accepted."""
@@ -250,7 +250,8 @@ def test_every_parameter_range_enforced(make, unzipped):
                 assert f"parameter {v.name} = " not in inst.messages(), (model, v.name, inst.messages())
     # 44 + UnicycleSMC smooth_k_1, smooth_k_2, k_12, c_nu, c_omega + Spacecraft3RW's robustness inputs tau_dist,
     # tau_dist_amp, tau_dist_freq, orbit_rate, friction_coulomb, friction_viscous + Unicycle's tau_max
-    assert checked == 2 * 56
+    # + AttitudeSensor's sigma_R, sigma_Omega, h + PoseSensor's sigma_p, sigma_theta, h
+    assert checked == 2 * 62
 
 
 @pytest.mark.parametrize("model,params", [
