@@ -53,7 +53,9 @@ def plots(runs: dict, kind: str, robust_runs: dict | None = None) -> str:
 
 
 ROBUSTNESS_UNITS = {"tau_dist": "N m", "tau_dist_amp": "N m", "tau_dist_freq": "rad/s", "orbit_rate": "rad/s",
-                    "friction_coulomb": "N m", "friction_viscous": "N m s", "J_model": "kg m²"}
+                    "friction_coulomb": "N m", "friction_viscous": "N m s", "J_model": "kg m²",
+                    "tau_max": "N m per wheel", "sigma_R": "rad", "sigma_Omega": "rad/s", "sigma_p": "m",
+                    "sigma_theta": "rad"}
 
 
 def robustness_html(inputs: dict) -> str:
@@ -64,14 +66,16 @@ def robustness_html(inputs: dict) -> str:
     for k, v in inputs.items():
         if isinstance(v, dict):
             for kk, vv in v.items():
-                unit = ROBUSTNESS_UNITS.get(kk, {"sigma_R": "rad", "sigma_Omega": "rad/s"}.get(kk, ""))
+                unit = ROBUSTNESS_UNITS.get(kk, "")
                 items.append(f"<li><code>{html.escape(k)}.{html.escape(kk)}</code> = {html.escape(str(vv))} {unit}</li>")
         else:
             items.append(f"<li><code>{html.escape(k)}</code> = {html.escape(str(v))} {ROBUSTNESS_UNITS.get(k, '')}</li>")
     return ("<p>Robust case (rows <code>case = robust</code>, dashed curves): every controller again with these "
             "inputs on — what the plant feels and the controllers do not model; <code>J_model</code> is the "
-            "controllers' model of the hub inertia (they are tuned on it), <code>sensor</code> the AttitudeSensor's "
-            "noise on the measured R and Ω:</p><ul>" + "".join(items) + "</ul>")
+            "controllers' model of the hub inertia (they are tuned on it), <code>sensor</code> the sensor FMU's "
+            "noise (AttitudeSensor: on the measured R and Ω; PoseSensor: on x, y, θ), <code>tau_max</code> the "
+            "unicycle plant's wheel torque limit (the metrics use the true pose error and the applied torque):</p>"
+            "<ul>" + "".join(items) + "</ul>")
 
 
 def _cell(v) -> str:
