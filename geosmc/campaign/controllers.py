@@ -145,7 +145,7 @@ def _base_parameters(view) -> tuple[dict, bool]:
     for k in ("t_end", "n_out"):
         kw.pop(k)
     return unicycle_parameters(h_int=view["run"]["h_int"], lemniscate={k: r[k] for k in ("a_x", "w_x", "a_y", "w_y")},
-                               **kw), False
+                               **kw), kw["sensor"] is not None
 
 
 def parameters(data: dict, name: str) -> tuple[dict, bool]:
@@ -172,7 +172,7 @@ def cosim(kind: str, name: str, fmu_dir: str, sensor: bool = False):
     key = (kind, name, str(fmu_dir), sensor)
     sim = cache.get(key)
     if sim is None:
-        proto = spacecraft_cosim(fmu_dir, sensor=sensor) if kind == "spacecraft" else unicycle_cosim(fmu_dir)
+        proto = (spacecraft_cosim if kind == "spacecraft" else unicycle_cosim)(fmu_dir, sensor=sensor)
         own, model = OWN[kind], BASELINE_FMUS[name]
         fmus = {(model if n == own else n): (p.replace(f"{own}.fmu", f"{model}.fmu") if n == own else p)
                 for n, p in proto.fmus.items()}
@@ -210,7 +210,7 @@ def _strip(raw, inst) -> dict:
 
 def _result(kind: str, model: str, raw):
     """The series the campaign's metrics read, from a baseline's raw co-simulation record (the same definitions as
-    geosmc.cosim.spacecraft_fmu / unicycle_fmu: the spacecraft's error from the plant's true R, not the measured)."""
+    geosmc.cosim.spacecraft_fmu / unicycle_fmu: the error of the plant's true pose, not of the measured one)."""
     from ..simulate.result import SimulationResult
 
     ctl = _strip(raw, model)
@@ -223,7 +223,12 @@ def _result(kind: str, model: str, raw):
                   "xi_e_norm": np.linalg.norm(xi_e, axis=1), "tau": ctl["tau"], "phi_dot": plant["phi_dot"]}
     else:
         plant, ref = _strip(raw, "Unicycle"), _strip(raw, "Lemniscate")
-        series = {"pose_error_fro": ctl["pose_error_fro"], "xi_e_norm": ctl["xi_e_norm"], "tau": ctl["tau"],
+        err = ctl["pose_error_fro"]
+        if any(k.startswith("PoseSensor.") for k in raw.series):  # the controller's is the measured pose's error
+            from ..systems.unicycle import pose_error_fro
+
+            err = pose_error_fro(plant["x"], plant["y"], plant["theta"], ref["x_d"], ref["y_d"], ref["theta_d"])
+        series = {"pose_error_fro": err, "xi_e_norm": ctl["xi_e_norm"], "tau": ctl["tau"],
                   "sigma_dot": plant["sigma_dot"], "x": plant["x"], "y": plant["y"], "x_d": ref["x_d"],
                   "y_d": ref["y_d"]}
     return SimulationResult(t=raw.t, series=series, meta=dict(raw.meta))

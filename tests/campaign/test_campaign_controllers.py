@@ -211,6 +211,26 @@ def test_baselines_get_the_controllers_model_of_the_plant(fmu_dir):
     assert not any(k.startswith("SpacecraftSMC.") for k in P)
 
 
+def test_unicycle_robust_baselines_run_with_the_sensor_and_the_wheel_limit(fmu_dir):
+    """unicycle_robust with a baseline: the PoseSensor FMU in its loop (as in the geometric law's) and the plant's
+    wheel torque limit, which the baseline does not know; its torques per step are the Python twin's (geosmc compare's
+    robust case: PoseSensorNoise and wheel_torque_limit) and its recorded error is the TRUE pose's."""
+    from geosmc.compare import run_one
+
+    spec = load_spec("unicycle_robust", ["run.t_end=1.0"])
+    s = sample(spec.data, 1, 0)
+    sc = build_scenario(s.data)
+    for name in ("kanayama", "samson"):
+        P, sensor = ctl.parameters(s.data, name)
+        assert sensor and P["Unicycle.tau_max"] == 0.5 and P[f"{ctl.BASELINE_FMUS[name]}.tau_max"] == 0.0
+        f = ctl.run_baseline(s.data, name, str(fmu_dir))
+        py = run_one(sc.robust(), make_controllers(sc, [name])[name])
+        n = len(py["steps"]["t"])
+        tau = np.asarray(f["tau"]).reshape(-1, 2)[:n]
+        assert np.max(np.abs(tau - py["steps"]["tau"])) <= 1e-11 * np.max(np.abs(tau)), name
+        assert np.max(np.abs(np.asarray(f["pose_error_fro"])[:n] - py["steps"]["err"])) <= 1e-11, name
+
+
 # ------------------------------------------------------------------------------------ sampled disturbances
 DIST = ["campaign.tau_dist_max=2e-4", "campaign.tau_dist_amp_max=3e-4", "campaign.friction_coulomb=[1e-4, 6e-4]"]
 
