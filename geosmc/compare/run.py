@@ -159,7 +159,7 @@ def compare(scenario, controllers=None, out_dir=None, *, t_end: float | None = N
     controller.J when set; the same laws as the nominal rows otherwise).
     gain_rule: "rate" (same local decay rates, default) or "peak" (same peak torque), see geosmc.baselines.gains.
     backend: "python" (geosmc.simulate, sampled-data) or "fmu" (controller, plant and reference FMUs co-simulated,
-    with the AttitudeSensor FMU when sensor noise is on; the gains are the same, computed in Python).
+    with the AttitudeSensor or PoseSensor FMU when sensor noise is on; the gains are the same, computed in Python).
     Returns {"scenario", "rows" (one dict per controller and case, the CSV columns), "runs" (name -> nominal run),
     "robust_runs" (name -> robust run, empty without robustness inputs), "robustness", "gain_rule", "backend"}."""
     if backend not in ("python", "fmu"):
