@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..systems.spacecraft import J_DEFAULT, JS_DEFAULT
+from ..systems.spacecraft import J_DEFAULT, JS_DEFAULT, tracking_errors
 from ..systems.unicycle import pose_error_fro
 from ..spec.defaults import kinematic_keys as _kinematic_keys
 from ..spec.defaults import merge_gains as _gains
@@ -44,17 +44,40 @@ def unicycle_cosim(fmu_dir=None, loop: str = "auto", sensor: bool = False) -> Co
     directly either way)."""
     fmus = {"Lemniscate": _fmu(fmu_dir, "Lemniscate"), "UnicycleSMC": _fmu(fmu_dir, "UnicycleSMC"),
             "Unicycle": _fmu(fmu_dir, "Unicycle")}
-    conns = [(f"Lemniscate.{v}", f"UnicycleSMC.{v}")
-             for v in ("x_d", "y_d", "theta_d", "nu_d", "omega_d", "nu_d_dot", "omega_d_dot")]
     if sensor:
         fmus["PoseSensor"] = _fmu(fmu_dir, "PoseSensor")
+    return CoSimulation(fmus, unicycle_connections("UnicycleSMC", sensor), loop=loop)
+
+
+def unicycle_connections(controller: str = "UnicycleSMC", sensor: bool = False) -> list:
+    """The connections of Lemniscate → ``controller`` ⇄ Unicycle (any unicycle controller FMU: they share the
+    plant-facing names x, y, theta, sigma_dot → tau and the reference inputs x_d … omega_d_dot). sensor: x, y, θ
+    reach the controller through the PoseSensor FMU (σ̇ directly)."""
+    conns = [(f"Lemniscate.{v}", f"{controller}.{v}")
+             for v in ("x_d", "y_d", "theta_d", "nu_d", "omega_d", "nu_d_dot", "omega_d_dot")]
+    if sensor:
         conns += [(f"Unicycle.{v}", f"PoseSensor.{v}") for v in ("x", "y", "theta")]
-        conns += [(f"PoseSensor.{v}_meas", f"UnicycleSMC.{v}") for v in ("x", "y", "theta")]
-        conns += [("Unicycle.sigma_dot", "UnicycleSMC.sigma_dot")]
+        conns += [(f"PoseSensor.{v}_meas", f"{controller}.{v}") for v in ("x", "y", "theta")]
+        conns += [("Unicycle.sigma_dot", f"{controller}.sigma_dot")]
     else:
-        conns += [(f"Unicycle.{v}", f"UnicycleSMC.{v}") for v in ("x", "y", "theta", "sigma_dot")]
-    conns += [("UnicycleSMC.tau", "Unicycle.tau")]
-    return CoSimulation(fmus, conns, loop=loop)
+        conns += [(f"Unicycle.{v}", f"{controller}.{v}") for v in ("x", "y", "theta", "sigma_dot")]
+    conns += [(f"{controller}.tau", "Unicycle.tau")]
+    return conns
+
+
+def unicycle_robustness_parameters(tau_max: float = 0.0, sensor: dict | None = None, h: float = 1e-3) -> dict:
+    """The FMU parameters of the unicycle's robustness inputs: ``tau_max`` (N m per wheel, the Unicycle's wheel
+    torque limit; set only when on, its start value 0 = off) and ``sensor`` ({seed, sigma_p m, sigma_theta rad}, the
+    PoseSensor's, one sample per communication step h s); {} when both are off (geosmc.scenarios.twins
+    unicycle_robustness is the Python side)."""
+    P = {}
+    if tau_max:
+        P["Unicycle.tau_max"] = tau_max
+    if sensor is not None:
+        P.update({"PoseSensor.seed": int(sensor.get("seed", 0)), "PoseSensor.h": h,
+                  "PoseSensor.sigma_p": sensor.get("sigma_p", 0.0),
+                  "PoseSensor.sigma_theta": sensor.get("sigma_theta", 0.0)})
+    return P
 
 
 def unicycle_parameters(h: float = 1e-3, gains=None, *, x0=None, params: dict | None = None,
@@ -76,12 +99,7 @@ def unicycle_parameters(h: float = 1e-3, gains=None, *, x0=None, params: dict | 
     P.update({"Unicycle.x0": x0[0], "Unicycle.y0": x0[1], "Unicycle.theta0": x0[2], "Unicycle.h_int": h_int})
     if any(sigma0) or any(sigma_dot0):  # FMU parameters sigma0, sigma_dot0 (set only when used)
         P.update({"Unicycle.sigma0": list(sigma0), "Unicycle.sigma_dot0": list(sigma_dot0)})
-    if tau_max:  # the plant's wheel torque limit (start value 0 = off; set only when used)
-        P["Unicycle.tau_max"] = tau_max
-    if sensor is not None:
-        P.update({"PoseSensor.seed": int(sensor.get("seed", 0)), "PoseSensor.h": h,
-                  "PoseSensor.sigma_p": sensor.get("sigma_p", 0.0),
-                  "PoseSensor.sigma_theta": sensor.get("sigma_theta", 0.0)})
+    P.update(unicycle_robustness_parameters(tau_max, sensor, h))
     if controller != "geometric_smc":  # the Integer parameter kinematic (start value 1) is set only when used
         P["UnicycleSMC.kinematic"] = FMU_KINEMATIC[controller]
     for k in CONTROLLERS[controller]:  # the spec's names are the FMU's
@@ -244,7 +262,9 @@ def spacecraft_fmu(mode: str = "slew", t_end: float = 200.0, h: float = 1e-2, la
     tau_dist_freq, orbit_rate, friction_coulomb, friction_viscous} (see ``SpacecraftEnvironment``; unset = off).
     J_model: the controller's hub inertia when it differs from the plant's J (model mismatch; default J).
     sensor: {seed, sigma_R (rad), sigma_Omega (rad/s)}: the controller measures through the AttitudeSensor FMU
-    (noise sampled every h; ``sim`` must then be a ``spacecraft_cosim(sensor=True)``).
+    (noise sampled every h; ``sim`` must then be a ``spacecraft_cosim(sensor=True)``). ``pose_error_fro`` and
+    ``xi_e_norm`` are always the true attitude's (the plant's R, Ω against the reference); with a sensor
+    ``pose_error_fro_measured`` and ``xi_e_norm_measured`` are those of what the controller measured.
     """
     J = np.asarray(J, float)
     h_int = min(h, 1e-3) if h_int is None else h_int
@@ -255,17 +275,18 @@ def spacecraft_fmu(mode: str = "slew", t_end: float = 200.0, h: float = 1e-2, la
     raw = (sim or spacecraft_cosim(fmu_dir, loop, sensor=sensor is not None)).run(t_end, h, n_out=n_out,
                                                                                   stride=stride, parameters=P)
     plant, ctl, ref = _strip(raw, "Spacecraft3RW"), _strip(raw, "SpacecraftSMC"), _strip(raw, "AttitudeReference")
-    R = plant["R"].reshape(-1, 3, 3)
-    Rd = ref["R_d"].reshape(-1, 3, 3)
-    Re = np.einsum("nji,njk->nik", Rd, R)  # R_dᵀ R
-    pose_err = np.linalg.norm(np.eye(3) - Re, axis=(1, 2))
-    xi_e = plant["Omega"] - np.einsum("nji,nj->ni", Re, ref["Omega_d"])  # Ω − R_eᵀ Ω_d
+    # the true attitude's errors (the plant's R, Ω; the controller's are the measured ones under sensor noise)
+    pose_err, xi_e = tracking_errors(plant["R"], plant["Omega"], ref["R_d"], ref["Omega_d"])
     tau = ctl["tau"]
     series = {
         "pose_error_fro": pose_err, "xi_e_norm": np.linalg.norm(xi_e, axis=1),
         "varsigma_norm": ctl["varsigma_norm"], "tau_norm": np.linalg.norm(tau, axis=1),
         "V_G": ctl["V_G"], "W": ctl["W"], "tau": tau, "attitude_error": ctl["attitude_error"], "xi_e": xi_e,
     }
+    if sensor is not None:  # the errors of what the controller measured (as the unicycle's pose_error_fro_measured)
+        meas = _strip(raw, "AttitudeSensor")
+        e_m, xi_m = tracking_errors(meas["R_meas"], meas["Omega_meas"], ref["R_d"], ref["Omega_d"])
+        series["pose_error_fro_measured"], series["xi_e_norm_measured"] = e_m, np.linalg.norm(xi_m, axis=1)
     for k in ("R", "q", "Omega", "phi", "phi_dot", "p", "h_inertial"):
         series[k] = plant[k]
     for k in ("R_d", "Omega_d", "Omega_d_dot"):
