@@ -37,24 +37,37 @@ def _strip(res, inst) -> dict:
 
 
 # ------------------------------------------------------------------------------------------------ unicycle
-def unicycle_cosim(fmu_dir=None, loop: str = "auto", sensor: bool = False) -> CoSimulation:
+def unicycle_cosim(fmu_dir=None, loop: str = "auto", sensor: bool = False,
+                   controller: str = "UnicycleSMC") -> CoSimulation:
     """Lemniscate → UnicycleSMC ⇄ Unicycle, not yet loaded: ``open()`` it (or use ``with``) and pass it to
     ``unicycle_fmu(sim=...)`` to reuse the loaded FMUs over many runs (loop: see ``CoSimulation``). sensor: the
     controller reads x, y, θ through the PoseSensor FMU (seeded measurement noise) instead of directly (σ̇ is read
-    directly either way)."""
-    fmus = {"Lemniscate": _fmu(fmu_dir, "Lemniscate"), "UnicycleSMC": _fmu(fmu_dir, "UnicycleSMC"),
-            "Unicycle": _fmu(fmu_dir, "Unicycle")}
-    conns = [(f"Lemniscate.{v}", f"UnicycleSMC.{v}")
+    directly either way). controller: another unicycle controller FMU in UnicycleSMC's place (UnicycleKanayama,
+    UnicycleSamson: the same plant- and reference-facing names)."""
+    c = controller
+    fmus = {"Lemniscate": _fmu(fmu_dir, "Lemniscate"), c: _fmu(fmu_dir, c), "Unicycle": _fmu(fmu_dir, "Unicycle")}
+    conns = [(f"Lemniscate.{v}", f"{c}.{v}")
              for v in ("x_d", "y_d", "theta_d", "nu_d", "omega_d", "nu_d_dot", "omega_d_dot")]
     if sensor:
         fmus["PoseSensor"] = _fmu(fmu_dir, "PoseSensor")
         conns += [(f"Unicycle.{v}", f"PoseSensor.{v}") for v in ("x", "y", "theta")]
-        conns += [(f"PoseSensor.{v}_meas", f"UnicycleSMC.{v}") for v in ("x", "y", "theta")]
-        conns += [("Unicycle.sigma_dot", "UnicycleSMC.sigma_dot")]
+        conns += [(f"PoseSensor.{v}_meas", f"{c}.{v}") for v in ("x", "y", "theta")]
+        conns += [("Unicycle.sigma_dot", f"{c}.sigma_dot")]
     else:
-        conns += [(f"Unicycle.{v}", f"UnicycleSMC.{v}") for v in ("x", "y", "theta", "sigma_dot")]
-    conns += [("UnicycleSMC.tau", "Unicycle.tau")]
+        conns += [(f"Unicycle.{v}", f"{c}.{v}") for v in ("x", "y", "theta", "sigma_dot")]
+    conns += [(f"{c}.tau", "Unicycle.tau")]
     return CoSimulation(fmus, conns, loop=loop)
+
+
+def swap_controller(P: dict, own: str, controller_fmu) -> tuple[str, dict]:
+    """(controller instance, parameters) with the parameters of instance ``own`` (SpacecraftSMC / UnicycleSMC) replaced
+    by ``controller_fmu`` = (model, {parameter: value}) of another controller FMU (None: unchanged)."""
+    if controller_fmu is None:
+        return own, P
+    model, cpar = controller_fmu
+    out = {k: v for k, v in P.items() if not k.startswith(own + ".")}
+    out.update({f"{model}.{k}": v for k, v in cpar.items()})
+    return model, out
 
 
 def unicycle_parameters(h: float = 1e-3, gains=None, *, x0=None, params: dict | None = None,
@@ -93,7 +106,7 @@ def unicycle_fmu(t_end: float = 200.0, h: float = 1e-3, gains=None, fmu_dir=None
                  *, x0=None, params: dict | None = None, lemniscate: dict | None = None,
                  h_int: float | None = None, stride: int | None = None, sigma0=(0.0, 0.0), sigma_dot0=(0.0, 0.0),
                  loop: str = "auto", sim: CoSimulation | None = None, controller: str = "geometric_smc",
-                 tau_max: float = 0.0, sensor: dict | None = None):
+                 tau_max: float = 0.0, sensor: dict | None = None, controller_fmu: tuple | None = None):
     """The paper's unicycle scenario (Table 1; λ = 1.5, k_s = 2.2, k_b = 10, k₁ = 0.01, k₂ = 0.1;
     (x0, y0, θ0) = (−1, −1, −π/4) m, m, rad; σ̇(0) = 0) at communication step h (s).
 
@@ -110,7 +123,9 @@ def unicycle_fmu(t_end: float = 200.0, h: float = 1e-3, gains=None, fmu_dir=None
     controller measures the pose through the PoseSensor FMU (noise sampled every h; ``sim`` must then be a
     ``unicycle_cosim(sensor=True)``); ``pose_error_fro`` is then the true pose's error (from the plant's and the
     reference's outputs), ``pose_error_fro_measured`` the controller's, and ``x_meas``, ``y_meas``, ``theta_meas``
-    are recorded.
+    are recorded. controller_fmu: (model, {parameter: value}) of a baseline controller FMU (UnicycleKanayama,
+    UnicycleSamson; geosmc.compare.fmu_backend.controller_fmu) in UnicycleSMC's place (controller and gains are then
+    ignored; ``sim`` must be a ``unicycle_cosim(controller=model)``).
     """
     _, p0, x00, l0 = _paper_defaults()
     g = _unicycle_gains(controller, gains)
@@ -120,9 +135,10 @@ def unicycle_fmu(t_end: float = 200.0, h: float = 1e-3, gains=None, fmu_dir=None
     h_int = min(h, 1e-3) if h_int is None else h_int
     P = unicycle_parameters(h, gains, x0=x0, params=params, lemniscate=lemniscate, h_int=h_int, sigma0=sigma0,
                             sigma_dot0=sigma_dot0, controller=controller, tau_max=tau_max, sensor=sensor)
-    raw = (sim or unicycle_cosim(fmu_dir, loop, sensor=sensor is not None)).run(t_end, h, n_out=n_out,
-                                                                                stride=stride, parameters=P)
-    plant, ctl, ref = _strip(raw, "Unicycle"), _strip(raw, "UnicycleSMC"), _strip(raw, "Lemniscate")
+    inst, P = swap_controller(P, "UnicycleSMC", controller_fmu)
+    raw = (sim or unicycle_cosim(fmu_dir, loop, sensor=sensor is not None, controller=inst)).run(
+        t_end, h, n_out=n_out, stride=stride, parameters=P)
+    plant, ctl, ref = _strip(raw, "Unicycle"), _strip(raw, inst), _strip(raw, "Lemniscate")
     tau = ctl["tau"]
     series = {
         "pose_error_fro": ctl["pose_error_fro"], "xi_e_norm": ctl["xi_e_norm"],
@@ -148,6 +164,10 @@ def unicycle_fmu(t_end: float = 200.0, h: float = 1e-3, gains=None, fmu_dir=None
                      "x0": list(x0), "h_int": h_int, "tau_max": tau_max, "sensor": sensor,
                      "gains": {"lambda": g["lambda"], "k_s": g["k_s"], "tau_max": 0.0}, "controller": controller,
                      "kinematic": {k: g[k] for k in _kinematic_keys(controller)}})
+    if controller_fmu is not None:
+        raw.meta.update({"controller_fmu": inst, "gains": dict(controller_fmu[1])})
+        for k in ("controller", "kinematic"):
+            raw.meta.pop(k)
     return raw
 
 
@@ -233,7 +253,7 @@ def spacecraft_fmu(mode: str = "slew", t_end: float = 200.0, h: float = 1e-2, la
                    t0: float = 0.0, T: float = 120.0, amp=(0.2, 0.2, 0.2), freq=(0.05, 0.07, 0.03),
                    h_int: float | None = None, stride: int | None = None, loop: str = "auto",
                    sim: CoSimulation | None = None, environment: dict | None = None, J_model=None,
-                   sensor: dict | None = None):
+                   sensor: dict | None = None, controller_fmu: tuple | None = None):
     """Spacecraft with three reaction wheels tracking a rest-to-rest slew (mode='slew': axis, angle rad, t0 s,
     T s) or the multi-axis profile (mode='track': amp rad, freq rad/s).
 
@@ -245,6 +265,10 @@ def spacecraft_fmu(mode: str = "slew", t_end: float = 200.0, h: float = 1e-2, la
     J_model: the controller's hub inertia when it differs from the plant's J (model mismatch; default J).
     sensor: {seed, sigma_R (rad), sigma_Omega (rad/s)}: the controller measures through the AttitudeSensor FMU
     (noise sampled every h; ``sim`` must then be a ``spacecraft_cosim(sensor=True)``).
+    controller_fmu: (model, {parameter: value}) of a baseline controller FMU (SpacecraftMRPFeedback,
+    SpacecraftQuaternionSMC; geosmc.compare.fmu_backend.controller_fmu) in SpacecraftSMC's place (lambda_, k_s,
+    J_model are then ignored; ``sim`` must be a ``spacecraft_cosim(controller=model)``). A series the controller FMU
+    does not output (MRP feedback: varsigma_norm) is NaN, as in the Python law's diagnostics.
     """
     J = np.asarray(J, float)
     h_int = min(h, 1e-3) if h_int is None else h_int
@@ -252,9 +276,10 @@ def spacecraft_fmu(mode: str = "slew", t_end: float = 200.0, h: float = 1e-2, la
     P = spacecraft_parameters(mode, h, lambda_, k_s, q0, Omega0, tau_max, phi_dot_max, J=J, Js=Js,
                               phi_dot0=phi_dot0, axis=axis, angle=angle, t0=t0, T=T, amp=amp, freq=freq, h_int=h_int,
                               environment=environment, J_model=J_model, sensor=sensor)
-    raw = (sim or spacecraft_cosim(fmu_dir, loop, sensor=sensor is not None)).run(t_end, h, n_out=n_out,
-                                                                                  stride=stride, parameters=P)
-    plant, ctl, ref = _strip(raw, "Spacecraft3RW"), _strip(raw, "SpacecraftSMC"), _strip(raw, "AttitudeReference")
+    inst, P = swap_controller(P, "SpacecraftSMC", controller_fmu)
+    raw = (sim or spacecraft_cosim(fmu_dir, loop, sensor=sensor is not None, controller=inst)).run(
+        t_end, h, n_out=n_out, stride=stride, parameters=P)
+    plant, ctl, ref = _strip(raw, "Spacecraft3RW"), _strip(raw, inst), _strip(raw, "AttitudeReference")
     R = plant["R"].reshape(-1, 3, 3)
     Rd = ref["R_d"].reshape(-1, 3, 3)
     Re = np.einsum("nji,njk->nik", Rd, R)  # R_dᵀ R
@@ -263,7 +288,8 @@ def spacecraft_fmu(mode: str = "slew", t_end: float = 200.0, h: float = 1e-2, la
     tau = ctl["tau"]
     series = {
         "pose_error_fro": pose_err, "xi_e_norm": np.linalg.norm(xi_e, axis=1),
-        "varsigma_norm": ctl["varsigma_norm"], "tau_norm": np.linalg.norm(tau, axis=1),
+        "varsigma_norm": ctl["varsigma_norm"] if "varsigma_norm" in ctl else np.full(len(tau), np.nan),
+        "tau_norm": np.linalg.norm(tau, axis=1),
         "V_G": ctl["V_G"], "W": ctl["W"], "tau": tau, "attitude_error": ctl["attitude_error"], "xi_e": xi_e,
     }
     for k in ("R", "q", "Omega", "phi", "phi_dot", "p", "h_inertial"):
@@ -275,6 +301,8 @@ def spacecraft_fmu(mode: str = "slew", t_end: float = 200.0, h: float = 1e-2, la
                      "Js": list(Js)}, "reference": refp, "q0": list(q0), "Omega0": list(Omega0),
                      "phi_dot0": list(phi_dot0), "phi_dot_max": phi_dot_max, "h_int": h_int,
                      "gains": {"lambda": lambda_, "k_s": k_s, "tau_max": tau_max}})
+    if controller_fmu is not None:
+        raw.meta.update({"controller_fmu": inst, "gains": dict(controller_fmu[1])})
     return raw
 
 

@@ -15,13 +15,14 @@ def unicycle_python(t_end: float = 20.0, h: float = 1e-3, gains=None, n_out: int
                     params: dict | None = None, lemniscate: dict | None = None, plant_integrator: str = "rk4",
                     substep: float | None = None, delay_steps: int = 0, reference=None, sigma0=(0.0, 0.0),
                     sigma_dot0=(0.0, 0.0), progress: bool = False, controller: str = "geometric_smc",
-                    tau_max: float = 0.0, sensor: dict | None = None):
+                    tau_max: float = 0.0, sensor: dict | None = None, law=None):
     """The same problem on geosmc's Python simulator in sampled-data mode (ZOH at h). reference: any SE(2)
     reference object (default: the lemniscate with ``lemniscate`` parameters). controller, gains: as in
     ``unicycle_fmu`` (smooth_smc: SlidingModeTracking with SE2SmoothController). tau_max (N m, 0 = off;
     ``wheel_torque_limit``) and sensor ({seed, sigma_p m, sigma_theta rad}: ``PoseSensorNoise`` sampled every h) as
     in ``unicycle_fmu``; with a sensor ``pose_error_fro`` is the true pose's error and ``pose_error_fro_measured``
-    the law's, as there."""
+    the law's, as there. law: any unicycle law (a baseline of geosmc.baselines) run in place of the sliding-mode
+    law (controller, gains and params are then ignored: the law brings its own model)."""
     from ..control import SlidingModeGains, SlidingModeTracking
     from ..lie import SE2
     from ..references import Lemniscate
@@ -32,9 +33,9 @@ def unicycle_python(t_end: float = 20.0, h: float = 1e-3, gains=None, n_out: int
 
     _, p0, x00, l0 = paper_defaults()
     g = unicycle_gains(controller, gains)
-    uni = Unicycle(**dict(p0, **(params or {})))
-    kin = kinematic_controller(controller, g)
-    law = SlidingModeTracking(uni, kin, SlidingModeGains(g["lambda"], g["k_s"]))
+    if law is None:
+        uni = Unicycle(**dict(p0, **(params or {})))
+        law = SlidingModeTracking(uni, kinematic_controller(controller, g), SlidingModeGains(g["lambda"], g["k_s"]))
     ref = Lemniscate(**dict(l0, **(lemniscate or {}))) if reference is None else reference
     x0 = x00 if x0 is None else x0
     ic = InitialState(SE2.from_pose(*x0), np.asarray(sigma0, float), np.asarray(sigma_dot0, float), np.zeros(0))
@@ -62,9 +63,10 @@ def spacecraft_python(mode: str = "slew", t_end: float = 20.0, h: float = 1e-2, 
                       phi_dot0=(0.0, 0.0, 0.0), axis=(0.0, 0.0, 1.0), angle: float = math.pi / 2, t0: float = 0.0,
                       T: float = 120.0, amp=(0.2, 0.2, 0.2), freq=(0.05, 0.07, 0.03), plant_integrator: str = "rk4",
                       substep: float | None = None, delay_steps: int = 0, progress: bool = False,
-                      environment: dict | None = None, J_model=None, sensor: dict | None = None):
+                      environment: dict | None = None, J_model=None, sensor: dict | None = None, law=None):
     """The same spacecraft problem on the Python simulator, sampled-data (ZOH at h); environment, J_model and sensor
-    (``AttitudeSensorNoise``) as in ``spacecraft_fmu``."""
+    (``AttitudeSensorNoise``) as in ``spacecraft_fmu``. law: any spacecraft law (a baseline of geosmc.baselines) in
+    place of the sliding-mode law (lambda_, k_s, J_model are then ignored: its model is ``law.system``)."""
     from ..control import SlidingModeGains, SlidingModeTracking
     from ..kinematic import SO3LogController
     from ..lie import SO3
@@ -74,8 +76,11 @@ def spacecraft_python(mode: str = "slew", t_end: float = 20.0, h: float = 1e-2, 
     from ..systems.spacecraft import wheel_actuator
 
     sc = Spacecraft(J, Js)
-    model = sc if J_model is None else Spacecraft(J_model, Js)
-    law = SlidingModeTracking(model, SO3LogController(), SlidingModeGains(lambda_, k_s, tau_max))
+    if law is None:
+        model = sc if J_model is None else Spacecraft(J_model, Js)
+        law = SlidingModeTracking(model, SO3LogController(), SlidingModeGains(lambda_, k_s, tau_max))
+    else:
+        model = law.system
     if mode == "slew":
         ref = RestToRestSlew(tuple(axis), angle, t0, T)
     elif mode == "track":

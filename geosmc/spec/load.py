@@ -187,7 +187,11 @@ def resolve(name: str, source: str, doc: dict, overrides: list, *, prior=()) -> 
     for item in overrides:
         table, key, value = parse_override(item)
         if key == "kind" and table in ("reference", "controller") and doc[table].get("kind") != value:
-            doc[table] = {}  # a new kind: the old kind's parameters do not carry over, the new kind's defaults do
+            # a new kind: the old kind's parameters do not carry over, the new kind's defaults do — except the
+            # controller's lambda, k_s (every controller kind has them: the baselines' gains are matched to them,
+            # geosmc.spec.baselines) and the spacecraft's model inertia J
+            keep = ("lambda", "k_s", "J") if table == "controller" else ()
+            doc[table] = {k: v for k, v in doc[table].items() if k in keep}
         if table == "campaign" and key == "region" and doc["campaign"].get("region") != value:
             for k in ("x0", "y0", "center", "radius"):  # the old region's keys do not carry over
                 doc["campaign"].pop(k, None)

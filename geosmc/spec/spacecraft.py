@@ -10,7 +10,9 @@ Tables and keys (SI units):
   bearings); sensor noise: ``attitude_noise`` (rad) and ``rate_noise`` (rad/s) standard deviations per axis,
   ``noise_seed`` (integer): the controller reads R and Ω through the AttitudeSensor FMU when one is > 0
 - ``[controller]`` ``kind = "geometric_smc"``, ``lambda`` (1/s, > 0), ``k_s`` (1/s, > 0), ``J`` (optional: the law's
-  model of the hub inertia, SPD; absent = ``plant.J``, another value is a model mismatch)
+  model of the hub inertia, SPD; absent = ``plant.J``, another value is a model mismatch) | a baseline,
+  ``"mrp_pd"``, ``"mrp_pid"``, ``"quaternion_smc"``: the same keys plus the law's gains (``K``, ``P``, ``K_I``,
+  ``integral_limit``; ``k``, ``G``, ``epsilon``), each derived by compare's rule when absent (geosmc.spec.baselines)
 - ``[reference]`` ``kind = "slew"`` (``axis``, ``angle`` rad, ``t0`` s, ``T`` s > 0) | ``"track"`` (``amp`` rad,
   ``freq`` rad/s) | ``"hold"`` (``R``, a rotation matrix)
 - ``[initial]`` ``q0`` (scalar-first quaternion, nonzero, normalised) or ``rotvec0`` (rad), ``Omega0`` (rad/s),
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import baselines as _baselines
 from .common import builtin_tables, check_kind, check_run
 from .fields import SpecError, array, nonnegative, nonzero_vector, positive, real, rotation3, seed31, spd3
 from .load import check_table
@@ -45,12 +48,12 @@ PLANT = {
     "noise_seed": (seed31(), _SLEW["plant"].get("noise_seed", 0)),
 }
 ENVIRONMENT = ("tau_dist", "tau_dist_amp", "tau_dist_freq", "orbit_rate", "friction_coulomb", "friction_viscous")
-CONTROLLERS = {
-    "geometric_smc": {"lambda": (positive(), _SLEW["controller"]["lambda"]),
-                      "k_s": (positive(), _SLEW["controller"]["k_s"]),
-                      # the law's model of the hub inertia (absent = plant.J; another value is a model mismatch)
-                      "J": (spd3(), None)},
-}
+_RATES = {"lambda": (positive(), _SLEW["controller"]["lambda"]),
+          "k_s": (positive(), _SLEW["controller"]["k_s"]),
+          # the law's model of the hub inertia (absent = plant.J; another value is a model mismatch)
+          "J": (spd3(), None)}
+# geometric_smc, then the baselines (geosmc.spec.baselines: their gains, or compare's rule from lambda, k_s)
+CONTROLLERS = {"geometric_smc": dict(_RATES), **_baselines.schemas("spacecraft", _RATES)}
 REFERENCES = {
     "slew": {k: (chk, _SLEW["reference"][k]) for k, chk in
              (("axis", nonzero_vector(3)), ("angle", real()), ("t0", real()), ("T", positive()))},
@@ -64,9 +67,10 @@ INITIAL = {
     "Omega0": (array((3,), real()), [0.0, 0.0, 0.0]),
     "phi_dot0": (array((3,), real()), [0.0, 0.0, 0.0]),
 }
-# the reference kinds and controller kinds that exist as FMUs (AttitudeReference, SpacecraftSMC)
+# the reference kinds and controller kinds that exist as FMUs (AttitudeReference; SpacecraftSMC and the baselines'
+# geosmc.spec.baselines.FMU)
 FMU_REFERENCES = ("slew", "track", "hold")
-FMU_CONTROLLERS = ("geometric_smc",)
+FMU_CONTROLLERS = ("geometric_smc", *_baselines.SPACECRAFT)
 
 
 def validate(doc: dict) -> dict:
@@ -209,17 +213,24 @@ def environment(spec) -> dict:
 
 
 def simulate_python(spec, **kw):
+    """The Python twin; a baseline controller.kind runs its law (geosmc.spec.baselines.controller_law) in the same
+    loop."""
     from ..scenarios.twins import spacecraft_python
 
     args = runner_kwargs(spec)
+    if _baselines.is_baseline(spec["controller"]["kind"]):
+        args["law"] = _baselines.controller_law(spec)[0]
     args.update(kw)
     return spacecraft_python(substep=spec["run"]["h_int"], **args)
 
 
 def simulate_fmu(spec, fmu_dir, **kw):
+    """The FMU loop; a baseline controller.kind runs its controller FMU in SpacecraftSMC's place, same wiring."""
     from ..cosim.scenarios import spacecraft_fmu
 
     args = runner_kwargs(spec)
+    if _baselines.is_baseline(spec["controller"]["kind"]):
+        args["controller_fmu"] = _baselines.fmu_parameters(spec, _baselines.controller_law(spec)[0])
     args.update(kw)
     return spacecraft_fmu(fmu_dir=fmu_dir, h_int=spec["run"]["h_int"], **args)
 

@@ -14,7 +14,9 @@ Tables and keys (SI units):
   ``lambda``, ``k_s``, ``smooth_k_1`` (1/m², weight of ‖p_e‖²/2), ``smooth_k_2`` (weight of 1 − cos θ_e),
   ``k_12`` (1/m, weight of y_e sin θ_e), ``c_nu`` (m²), ``c_omega``, all > 0, with k_12² < smooth_k_1 smooth_k_2.
   smooth_k_1, smooth_k_2 are the class's k_1, k_2 (see ``SMOOTH_ARGS``): they weight other terms than the paper's
-  k_1, k_2 (default smooth_k_2 = 1.25e-4 against k_2 = 0.1), hence their own names, the same as the FMU's.
+  k_1, k_2 (default smooth_k_2 = 1.25e-4 against k_2 = 0.1), hence their own names, the same as the FMU's. |
+  a baseline, ``"kanayama"`` (``K_x``, ``K_y``, ``K_theta``, ``c_V``), ``"samson"`` (``zeta``, ``b``, ``c_V``),
+  with ``lambda``, ``k_s``: each gain derived by compare's rule when absent (geosmc.spec.baselines)
 - ``[reference]`` ``kind = "lemniscate"`` (x_d = a_x cos(w_x t), y_d = a_y sin(w_y t): ``a_x`` m, ``w_x`` rad/s,
   ``a_y`` m, ``w_y`` rad/s) | ``"line"``
   (``nu`` m/s > 0, ``theta`` rad) | ``"circle"`` (``nu`` m/s > 0, ``omega`` rad/s)
@@ -26,6 +28,7 @@ import inspect
 
 import numpy as np
 
+from . import baselines as _baselines
 from .common import builtin_tables, check_kind, check_run
 from .fields import SpecError, array, nonnegative, positive, real, seed31
 from .load import check_table
@@ -66,6 +69,9 @@ CONTROLLERS = {
         "k_s": (positive(), _PAPER["controller"]["k_s"]),
         **{k: (positive(), v) for k, v in _SMOOTH.items()},
     },
+    # the baselines (geosmc.spec.baselines: their gains, or compare's rule from lambda, k_s)
+    **_baselines.schemas("unicycle", {"lambda": (positive(), _PAPER["controller"]["lambda"]),
+                                      "k_s": (positive(), _PAPER["controller"]["k_s"])}),
 }
 # controller.kind -> value of the UnicycleSMC FMU's Integer parameter ``kinematic``
 FMU_KINEMATIC = {"geometric_smc": 1, "smooth_smc": 2}
@@ -82,7 +88,7 @@ INITIAL = {
     "sigma_dot0": (array((2,), real()), _PAPER["initial"]["sigma_dot0"]),
 }
 FMU_REFERENCES = ("lemniscate",)
-FMU_CONTROLLERS = ("geometric_smc", "smooth_smc")
+FMU_CONTROLLERS = ("geometric_smc", "smooth_smc", *_baselines.UNICYCLE)
 
 
 def validate(doc: dict) -> dict:
@@ -122,9 +128,10 @@ def _check_lemniscate_speed(r: dict, t_end: float) -> None:
 
 # ------------------------------------------------------------------------------------------ spec → run
 def gains(spec) -> dict:
-    """The controller's parameters (without ``kind``): those of its kind's table, in the table's order."""
+    """The controller's parameters (without ``kind``): those of its kind's table, in the table's order (a baseline:
+    the keys it gives; controller_law gives all its gains)."""
     c = spec["controller"]
-    return {k: c[k] for k in CONTROLLERS[c["kind"]]}
+    return {k: c[k] for k in CONTROLLERS[c["kind"]] if k in c}
 
 
 def kinematic_controller(kind: str, gains: dict):
@@ -165,8 +172,15 @@ def initial_state(spec):
 
 
 def runner_kwargs(spec) -> dict:
+    """Keyword arguments shared by geosmc.cosim.unicycle_fmu and its Python twin (unicycle_python). For a baseline
+    controller.kind: the geometric law's loop with its lambda, k_s (simulate_* swap the controller in)."""
     ini, run = spec["initial"], spec["run"]
-    return {"t_end": run["t_end"], "h": run["h"], "gains": gains(spec), "controller": spec["controller"]["kind"],
+    kind = spec["controller"]["kind"]
+    if _baselines.is_baseline(kind):
+        kind, g = "geometric_smc", {k: spec["controller"][k] for k in ("lambda", "k_s")}
+    else:
+        g = gains(spec)
+    return {"t_end": run["t_end"], "h": run["h"], "gains": g, "controller": kind,
             "n_out": run["n_out"],
             "x0": (ini["x0"], ini["y0"], ini["theta0"]), "params": plant_parameters(spec),
             "sigma0": ini["sigma0"], "sigma_dot0": ini["sigma_dot0"],
@@ -191,6 +205,8 @@ def simulate_python(spec, **kw):
     from ..scenarios.twins import unicycle_python
 
     args = runner_kwargs(spec)
+    if _baselines.is_baseline(spec["controller"]["kind"]):
+        args["law"] = _baselines.controller_law(spec)[0]
     args.update(kw)
     return unicycle_python(reference=reference(spec), substep=spec["run"]["h_int"], **args)
 
@@ -200,6 +216,8 @@ def simulate_fmu(spec, fmu_dir, **kw):
 
     r = spec["reference"]
     args = runner_kwargs(spec)
+    if _baselines.is_baseline(spec["controller"]["kind"]):
+        args["controller_fmu"] = _baselines.fmu_parameters(spec, _baselines.controller_law(spec)[0])
     args.update(kw)
     return unicycle_fmu(fmu_dir=fmu_dir, h_int=spec["run"]["h_int"],
                         lemniscate={k: r[k] for k in ("a_x", "w_x", "a_y", "w_y")}, **args)
