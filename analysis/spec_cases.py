@@ -15,6 +15,12 @@ def case_from_spec(spec, *, quick: bool = True, progress: bool = False) -> dict:
     """One analysis case for a resolved ``geosmc.spec.Spec``: poles, measured and bound rates, verdict."""
     c = spec["controller"]
     p = spec["plant"]
+    from geosmc.spec.baselines import is_baseline
+    from geosmc.spec.fields import SpecError
+
+    if is_baseline(c["kind"]):  # the bounds are the geometric laws' (Thm 3.3 / 4.2), not a baseline's
+        raise SpecError(f"controller.kind: the report analyses the geometric laws (geometric_smc, smooth_smc), got "
+                        f"{c['kind']!r}; compare a baseline with `geosmc compare`")
     if spec.kind == "unicycle":  # the physical parameters only (not tau_max, the sensor noise)
         from geosmc.spec.unicycle import plant_parameters
 

@@ -77,9 +77,13 @@ SENSOR_FMUS = {"unicycle": "PoseSensor", "spacecraft": "AttitudeSensor"}  # in t
 
 
 def _fmu_names(spec) -> tuple:
+    """The FMUs of the spec's loop: a baseline controller.kind's controller FMU in place of the geometric law's."""
+    from .spec.baselines import FMU, OWN_FMU
     from .spec.run import system_module
 
-    return FMU_NAMES[spec.kind] + ((SENSOR_FMUS[spec.kind],) if system_module(spec).sensor(spec) else ())
+    ctl = FMU.get(spec["controller"]["kind"], OWN_FMU[spec.kind])
+    names = tuple(ctl if n == OWN_FMU[spec.kind] else n for n in FMU_NAMES[spec.kind])
+    return names + ((SENSOR_FMUS[spec.kind],) if system_module(spec).sensor(spec) else ())
 
 
 def _fmu_dir(args) -> Path:
@@ -164,10 +168,14 @@ def cmd_spec(args) -> int:
         return 0
     if args.name is None:
         raise CLIError("spec show: give a built-in name or a .toml file (see `geosmc spec list`)")
+    from .spec.common import describe_kinds
+
+    spec = load_spec(args.name, args.set or [])
     if args.set or args.resolved or args.name not in builtin_names():
-        print(load_spec(args.name, args.set or []).to_toml(), end="")
+        print(spec.to_toml(), end="")
     else:
         print(builtin_text(args.name), end="")
+    print("\n" + describe_kinds(spec.kind), end="")
     return 0
 
 

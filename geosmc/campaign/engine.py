@@ -59,6 +59,12 @@ def run_campaign(spec, samples: int, out, *, seed: int = 0, workers: int | None 
         raise ValueError(f"spec {spec.name!r} has no [campaign] table (add one, or --set campaign.KEY=VALUE)")
     if spec["run"]["backend"] != "fmu":
         raise ValueError("run.backend: campaigns run on the FMU backend")
+    from ..spec.baselines import is_baseline
+
+    if is_baseline(spec["controller"]["kind"]):  # the worker loops are the geometric law's (reused FMUs)
+        raise ValueError(f"controller.kind: a campaign runs the spec's geometric law; run the baseline "
+                         f"{spec['controller']['kind']!r} with --controllers geometric_smc,"
+                         f"{spec['controller']['kind']} on a geometric_smc spec")
     if not (isinstance(samples, int) and samples >= 1):
         raise ValueError(f"--samples: must be an integer ≥ 1, got {samples!r}")
     fmu_dir = str(os.path.abspath(fmu_dir or default_fmu_dir()))

@@ -23,6 +23,8 @@ def write_scenario(res, out_dir, name: str, *, reference=None, extra=None) -> di
     summary_extra = {"scenario": name, "errors_at": error_at(res)}
     if "spec" in res.meta:  # the fully resolved spec: `geosmc simulate summary.json` repeats the run
         summary_extra["spec"] = res.meta["spec"]
+    if "controller_info" in res.meta:  # kind, controller FMU, gains and where each came from (spec | rule)
+        summary_extra["controller"] = res.meta["controller_info"]
     if reference is not None:
         summary_extra["max_deviation_from_python"] = max_deviation(res, reference)
     if extra:
@@ -41,7 +43,8 @@ def write_scenario(res, out_dir, name: str, *, reference=None, extra=None) -> di
 
 def max_deviation(res, reference, keys=("pose_error_fro", "xi_e_norm", "varsigma_norm", "tau_norm")) -> dict:
     """Max |a − b| of each diagnostic at the sample times both runs share (interpolation would add its own error);
-    falls back to linear interpolation when the grids share fewer than two points."""
+    falls back to linear interpolation when the grids share fewer than two points. A diagnostic the law does not
+    have (NaN on both sides, e.g. the MRP feedback's varsigma_norm) agrees (0); NaN on one side only is inf."""
     ia = np.searchsorted(reference.t, res.t)
     ia = np.clip(ia, 0, len(reference.t) - 1)
     common = np.abs(reference.t[ia] - res.t) <= 1e-9 * max(1.0, float(res.t[-1]))
@@ -50,8 +53,10 @@ def max_deviation(res, reference, keys=("pose_error_fro", "xi_e_norm", "varsigma
         a = np.asarray(res[k], float)
         bref = np.asarray(reference[k], float)
         if np.count_nonzero(common) >= 2:
-            d = np.abs(a[common] - bref[ia[common]])
+            x, y = a[common], bref[ia[common]]
         else:
-            d = np.abs(a - np.interp(res.t, reference.t, bref))
+            x, y = a, np.interp(res.t, reference.t, bref)
+        d = np.abs(x - y)
+        d = np.where(np.isnan(x) & np.isnan(y), 0.0, np.where(np.isnan(d), np.inf, d))
         out[k] = float(np.max(d))
     return out

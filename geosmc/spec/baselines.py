@@ -133,6 +133,16 @@ def controller_law(spec):
     return law, info
 
 
+def controller_info(spec) -> dict:
+    """What summary.json records of the controller: {"kind", "fmu", "gains", "gain_source"} (a baseline: also
+    "rule", see controller_law; the geometric kinds' gains are the spec's keys, all "spec")."""
+    kind = spec["controller"]["kind"]
+    if is_baseline(kind):
+        return controller_law(spec)[1]
+    gains = {k: v for k, v in spec["controller"].items() if k != "kind" and v is not None}
+    return {"kind": kind, "fmu": OWN_FMU[spec.kind], "gains": gains, "gain_source": {k: "spec" for k in gains}}
+
+
 def gains_of(kind: str, law) -> dict:
     """The law's gains under the spec's (= the FMU's) names, plain numbers and lists (JSON)."""
     g = law.gains

@@ -45,3 +45,24 @@ def check_kind(table: str, given: dict, kinds: dict, default_kind: str) -> tuple
     rest = {k: v for k, v in given.items() if k != "kind"}
     params = check_table(table, rest, kinds[kind], context=f" for {table}.kind = {kind!r}")
     return kind, params
+
+
+def describe_kinds(system: str) -> str:
+    """TOML comment lines listing every controller.kind of ``system`` with its keys (``geosmc spec show``):
+    ``key = default``, ``key (optional)`` or ``key (rule)`` for a baseline gain derived by compare's gain-matching
+    rule when absent (geosmc.spec.baselines)."""
+    from . import baselines, spacecraft, unicycle
+
+    mod = {"spacecraft": spacecraft, "unicycle": unicycle}[system]
+    lines = [f"# controller.kind of a {system} spec and its keys; a key left out takes the value shown,",
+             "# (rule): derived by compare's gain-matching rule from lambda, k_s (geosmc.baselines.gains):"]
+    for kind, schema in mod.CONTROLLERS.items():
+        fmu = baselines.FMU.get(kind, baselines.OWN_FMU[system])
+        keys = []
+        for k, (_, default) in schema.items():
+            if default is not None:
+                keys.append(f"{k} = {default!r}")
+            else:
+                keys.append(f"{k} (rule)" if k in baselines.GAIN_KEYS.get(kind, {}) else f"{k} (optional)")
+        lines.append(f"#   {kind} (FMU {fmu}): " + ", ".join(keys))
+    return "\n".join(lines) + "\n"

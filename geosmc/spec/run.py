@@ -48,7 +48,9 @@ def simulate_spec(spec, backend: str | None = None, *, fmu_dir=None, overrides=(
     Returns
     -------
     SimulationResult
-        With ``meta["spec"]`` the resolved spec (``Spec.to_dict()``) and, for the spacecraft, ``meta["margins"]``.
+        With ``meta["spec"]`` the resolved spec (``Spec.to_dict()``), ``meta["controller_info"]`` the controller's
+        kind, FMU, gains and their source (geosmc.spec.baselines: "spec" or compare's "rule") and, for the
+        spacecraft, ``meta["margins"]``.
     """
     if not isinstance(spec, Spec):
         spec = load_spec(spec, overrides)
@@ -56,11 +58,20 @@ def simulate_spec(spec, backend: str | None = None, *, fmu_dir=None, overrides=(
         spec = spec.replace(*overrides)
     if backend is not None and backend != spec["run"]["backend"]:
         spec = spec.replace(f"run.backend={backend}")
+    from .baselines import controller_info, controller_law, fmu_parameters, is_baseline
+
     mod = system_module(spec)
-    if spec["run"]["backend"] == "fmu":
+    fmu = spec["run"]["backend"] == "fmu"
+    if is_baseline(spec["controller"]["kind"]):  # the law and its gains once (compare's rule where not given)
+        law, info = controller_law(spec)
+        kw = {("controller_fmu" if fmu else "law"): fmu_parameters(spec, law) if fmu else law, **kw}
+    else:
+        info = controller_info(spec)
+    if fmu:
         res = mod.simulate_fmu(spec, str(fmu_dir or default_fmu_dir()), **kw)
     else:
         res = mod.simulate_python(spec, progress=progress, **kw)
+    res.meta["controller_info"] = info
     res.meta["spec"] = spec.to_dict()
     res.meta["scenario"] = spec.name
     if spec.kind == "spacecraft":

@@ -205,7 +205,7 @@ def simulate_python(spec, **kw):
     from ..scenarios.twins import unicycle_python
 
     args = runner_kwargs(spec)
-    if _baselines.is_baseline(spec["controller"]["kind"]):
+    if _baselines.is_baseline(spec["controller"]["kind"]) and "law" not in kw:
         args["law"] = _baselines.controller_law(spec)[0]
     args.update(kw)
     return unicycle_python(reference=reference(spec), substep=spec["run"]["h_int"], **args)
@@ -216,7 +216,7 @@ def simulate_fmu(spec, fmu_dir, **kw):
 
     r = spec["reference"]
     args = runner_kwargs(spec)
-    if _baselines.is_baseline(spec["controller"]["kind"]):
+    if _baselines.is_baseline(spec["controller"]["kind"]) and "controller_fmu" not in kw:
         args["controller_fmu"] = _baselines.fmu_parameters(spec, _baselines.controller_law(spec)[0])
     args.update(kw)
     return unicycle_fmu(fmu_dir=fmu_dir, h_int=spec["run"]["h_int"],
