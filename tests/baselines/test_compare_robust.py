@@ -261,6 +261,7 @@ def test_one_line_registers_a_controller(monkeypatch):
     monkeypatch.setitem(CONTROLLERS["spacecraft"], "mrp_pd_half",
                         lambda S, a, b, tau_max, ctx: MRPFeedback(S, mrp_gains(S.J, a / 2, b, tau_max)))
     rows = {r["controller"]: r for r in compare("spacecraft_track", t_end=1.0)["rows"]}
-    assert list(rows)[-1] == "mrp_pd_half" and list(rows)[:3] == list(SPACECRAFT)
+    # registered last, after every built-in controller in table order (mrp_pid included)
+    assert list(rows) == [n for n in CONTROLLERS["spacecraft"] if n != "mrp_pd_half"] + ["mrp_pd_half"]
     assert rows["mrp_pd_half"]["slowest_linear_rate_per_s"] == pytest.approx(
         rows["mrp_pd"]["slowest_linear_rate_per_s"] / 2, rel=1e-6)

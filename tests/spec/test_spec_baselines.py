@@ -16,7 +16,6 @@ except ModuleNotFoundError:  # Python 3.10
 
 from geosmc import cli
 from geosmc.spec import SpecError, load_spec, simulate_spec
-from geosmc.spec.baselines import controller_law
 
 # (built-in spec, kind, t_end s): 30 s of the spacecraft at h = 0.1 s, 0.5 s of the unicycle at h = 1 ms
 CASES = [("spacecraft_track", "mrp_pd", 30.0), ("spacecraft_track", "mrp_pid", 30.0),
@@ -37,6 +36,12 @@ def one_line_error(rc, err, *fragments):
     assert len(lines) == 1 and lines[0].startswith("geosmc: error: "), err
     for f in fragments:
         assert f in lines[0], lines[0]
+
+
+def controller_law(spec):
+    from geosmc.spec.baselines import controller_law as law
+
+    return law(spec)
 
 
 def back_to_back(spec, fmu_dir):
