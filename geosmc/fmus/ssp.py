@@ -64,10 +64,30 @@ def spec_parameters(spec) -> dict:
                                 tau_max=kw["tau_max"])
         P.setdefault("Unicycle.sigma0", list(kw["sigma0"]))          # always in the set (the map omits zeros)
         P.setdefault("Unicycle.sigma_dot0", list(kw["sigma_dot0"]))
+    else:
+        kw = S.runner_kwargs(spec)
+        kw.pop("t_end"), kw.pop("n_out")
+        P = spacecraft_parameters(**kw, h_int=spec["run"]["h_int"])
+    return _with_baseline(spec, P)
+
+
+def _with_baseline(spec, P: dict) -> dict:
+    """P with a baseline controller.kind's controller FMU parameters in place of the geometric law's (the FMU
+    backend's map, geosmc.spec.baselines)."""
+    from ..cosim.scenarios import swap_controller
+    from ..spec.baselines import OWN_FMU, controller_law, fmu_parameters, is_baseline
+
+    if not is_baseline(spec["controller"]["kind"]):
         return P
-    kw = S.runner_kwargs(spec)
-    kw.pop("t_end"), kw.pop("n_out")
-    return spacecraft_parameters(**kw, h_int=spec["run"]["h_int"])
+    return swap_controller(P, OWN_FMU[spec.kind], fmu_parameters(spec, controller_law(spec)[0]))[1]
+
+
+def models_of(spec) -> dict:
+    """role -> model of the spec's loop (a baseline controller.kind: its controller FMU)."""
+    from ..spec.baselines import FMU
+
+    return dict(MODELS[spec.kind], **({"controller": FMU[spec["controller"]["kind"]]}
+                                      if spec["controller"]["kind"] in FMU else {}))
 
 
 def loop_of(spec, fmu_dir) -> Loop:
@@ -84,9 +104,10 @@ def loop_of(spec, fmu_dir) -> Loop:
         key = f"plant.{a if spec['plant'][a] > 0 else b}"
         raise SpecError(f"{key}: the SSP export has no sensor component (reference, controller, plant only); "
                         f"set the measurement noise to 0 to export this spec's loop")
-    models = MODELS[spec.kind]
+    models = models_of(spec)
     role_of = {m: r for r, m in models.items()}
-    cosim = (unicycle_cosim if spec.kind == "unicycle" else spacecraft_cosim)(str(fmu_dir))
+    cosim = (unicycle_cosim if spec.kind == "unicycle" else spacecraft_cosim)(str(fmu_dir),
+                                                                              controller=models["controller"])
     mds = {r: read_model_description(str(Path(fmu_dir) / f"{m}.fmu")) for r, m in models.items()}
     variables = {r: _scalars(md) for r, md in mds.items()}
     names = {r: [n for n, _, _ in v] for r, v in variables.items()}

@@ -285,3 +285,20 @@ def test_spec_show_lists_the_keys_of_every_kind(capsys):
     assert "#   kanayama (FMU UnicycleKanayama): lambda = 1.5, k_s = 2.2, K_x (rule), K_y (rule), K_theta (rule), " \
            "c_V (rule)" in out
     assert "#   samson (FMU UnicycleSamson): lambda = 1.5, k_s = 2.2, zeta (rule), b (rule), c_V (rule)" in out
+
+
+@pytest.mark.parametrize("base, kind, t_end", [("spacecraft_track", "mrp_pid", 10.0), ("unicycle", "samson", 0.2)])
+def test_ssp_export_of_a_baseline_spec_is_its_loop(fmu_dir, base, kind, t_end):
+    """`geosmc fmus --spec` exports the baseline's loop: its controller FMU in the controller role, and the spec's
+    parameter set, which the master runs to the FMU backend's record bitwise (not the geometric law's)."""
+    from geosmc.cosim.scenarios import _strip, spacecraft_cosim, unicycle_cosim
+    from geosmc.fmus.ssp import loop_of, spec_parameters
+
+    spec = load_spec(base, [f"controller.kind={kind}", f"run.t_end={t_end}"])
+    loop = loop_of(spec, fmu_dir)
+    assert loop.models["controller"] == FMUS[kind]
+    cosim = spacecraft_cosim if base.startswith("spacecraft") else unicycle_cosim
+    raw = cosim(fmu_dir, controller=FMUS[kind]).run(t_end, spec["run"]["h"], n_out=None,
+                                                     parameters=spec_parameters(spec))
+    res = simulate_spec(spec, "fmu", fmu_dir=fmu_dir, n_out=None)
+    np.testing.assert_array_equal(_strip(raw, FMUS[kind])["tau"], res["tau"])
