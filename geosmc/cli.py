@@ -126,6 +126,11 @@ def _simulate_spec(spec, args, *, compare: bool):
 
 
 def _continuous(spec):
+    from .spec.baselines import is_baseline
+
+    if is_baseline(spec["controller"]["kind"]):
+        raise CLIError(f"--sample-time 0 (continuous law) runs the geometric laws only, not controller.kind = "
+                       f"{spec['controller']['kind']!r} (the baselines run sampled at run.h, as their FMUs)")
     if spec.kind == "spacecraft":
         from .scenarios.spacecraft import _continuous
 

@@ -17,7 +17,8 @@ baselines' inner-loop rate is ``k_s`` itself (the FMUs' parameter ``k_s``).
 A gain key left out is **derived** by compare's gain-matching rule (geosmc.baselines.gains, rule "rate") exactly as
 ``geosmc compare`` derives it for the geometric law with this spec's ``lambda``, ``k_s`` (and ``J``,
 ``plant.tau_max``; the unicycle: the reference's RMS speed over ``run.t_end`` and c_V = the geometric law's default
-k₁); a key given explicitly overrides the rule (key by key). ``controller_law(spec)`` gives the law, its gains and
+k₁); a key given explicitly overrides the rule key by key (the other keys keep the rule's values, computed as if
+no key were given: e.g. an explicit ``K`` leaves mrp_pid's rule ``K_I``, tuned for the rule's K). ``controller_law(spec)`` gives the law, its gains and
 which key came from where (``gain_source``: "spec" | "rule"); ``geosmc simulate`` writes them into summary.json
 (``controller``), so the run is reproducible from it.
 """

@@ -264,6 +264,9 @@ def test_cli_one_line_errors(tmp_path, capsys, fmu_dir):
     rc, _, err = run(capsys, "simulate", "spacecraft_slew", "--set", "controller.kind=mrp_pd", "--set",
                      "controller.P=[[1,2,0],[2,1,0],[0,0,1]]", "--out", tmp_path / "x")
     one_line_error(rc, err, "controller.P: must be positive definite")
+    rc, _, err = run(capsys, "simulate", "spacecraft_slew", "--set", "controller.kind=mrp_pd", "--backend", "python",
+                     "--sample-time", "0", "--out", tmp_path / "x")
+    one_line_error(rc, err, "--sample-time 0", "'mrp_pd'")
     rc, _, err = run(capsys, "campaign", "unicycle_grid", "--set", "controller.kind=kanayama", "--samples", "1",
                      "--out", tmp_path / "c")
     one_line_error(rc, err, "controller.kind: a campaign runs the spec's geometric law", "--controllers")
