@@ -18,9 +18,9 @@ A gain key left out is **derived** by compare's gain-matching rule (geosmc.basel
 ``geosmc compare`` derives it for the geometric law with this spec's ``lambda``, ``k_s`` (and ``J``,
 ``plant.tau_max``; the unicycle: the reference's RMS speed over ``run.t_end`` and c_V = the geometric law's default
 k₁); a key given explicitly overrides the rule key by key (the other keys keep the rule's values, computed as if
-no key were given: e.g. an explicit ``K`` leaves mrp_pid's rule ``K_I``, tuned for the rule's K). ``controller_law(spec)`` gives the law, its gains and
-which key came from where (``gain_source``: "spec" | "rule"); ``geosmc simulate`` writes them into summary.json
-(``controller``), so the run is reproducible from it.
+no key were given: e.g. an explicit ``K`` leaves mrp_pid's rule ``K_I``, tuned for the rule's K).
+``controller_law(spec)`` gives the law, its gains and which key came from where (``gain_source``: "spec" | "rule");
+``geosmc simulate`` writes them into summary.json (``controller``), so the run is reproducible from it.
 """
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ import dataclasses
 
 import numpy as np
 
-from .fields import SpecError, array, nonnegative, positive, real, spd3
+from .fields import SpecError, nonnegative, positive, psd3, spd3
 
 SPACECRAFT = ("mrp_pd", "mrp_pid", "quaternion_smc")
 UNICYCLE = ("kanayama", "samson")
@@ -38,25 +38,9 @@ FMU = {"mrp_pd": "SpacecraftMRPFeedback", "mrp_pid": "SpacecraftMRPFeedback",
 OWN_FMU = {"spacecraft": "SpacecraftSMC", "unicycle": "UnicycleSMC"}
 
 
-def psd3():
-    """A symmetric positive-semidefinite 3×3 matrix (symmetry to 1e-12 relative, eigenvalues ≥ 0)."""
-    base = array((3, 3), real())
-
-    def check(key, v):
-        a = np.asarray(base(key, v))
-        scale = max(float(np.max(np.abs(a))), 1e-300)
-        if np.max(np.abs(a - a.T)) > 1e-12 * scale:
-            raise SpecError(f"{key}: must be symmetric, got {a.tolist()}")
-        ev = np.linalg.eigvalsh(0.5 * (a + a.T))
-        if ev[0] < -1e-12 * scale:
-            raise SpecError(f"{key}: must be positive semidefinite (eigenvalues {np.round(ev, 9).tolist()})")
-        return (0.5 * (a + a.T)).tolist()
-
-    check.doc = "3×3 symmetric positive semidefinite"
-    return check
-
-
-# the gain keys of each kind (default None = derived by the rule when absent)
+# the gain keys of each kind (default None = derived by the rule when absent); the laws: Schaub & Junkins ch. 8 MRP
+# feedback (Eq. 8.104 integral measure), Crassidis & Markley 1996 (s = δω + k δq, ṡ = −G sat(s/ε)), Kanayama et al.
+# 1990 (v = v_r cos θ_e + K_x x_e, ω = ω_r + v_r(K_y y_e + K_θ sin θ_e)), De Luca, Oriolo & Samson 1998 §4 (ζ, b)
 GAIN_KEYS = {
     "mrp_pd": {"K": (positive(), None), "P": (spd3(), None)},
     "mrp_pid": {"K": (positive(), None), "P": (spd3(), None), "K_I": (psd3(), None),

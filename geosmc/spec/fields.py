@@ -115,6 +115,24 @@ def spd3():
     return check
 
 
+def psd3():
+    """A symmetric positive-semidefinite 3×3 matrix (symmetry to 1e-12 relative, eigenvalues ≥ 0)."""
+    base = array((3, 3), real())
+
+    def check(key, v):
+        a = np.asarray(base(key, v))
+        scale = max(float(np.max(np.abs(a))), 1e-300)
+        if np.max(np.abs(a - a.T)) > 1e-12 * scale:
+            raise SpecError(f"{key}: must be symmetric, got {a.tolist()}")
+        ev = np.linalg.eigvalsh(0.5 * (a + a.T))
+        if ev[0] < -1e-12 * scale:
+            raise SpecError(f"{key}: must be positive semidefinite (eigenvalues {np.round(ev, 9).tolist()})")
+        return (0.5 * (a + a.T)).tolist()
+
+    check.doc = "3×3 symmetric positive semidefinite"
+    return check
+
+
 def nonzero_vector(n: int):
     base = array((n,), real())
 
