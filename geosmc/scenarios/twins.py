@@ -36,6 +36,8 @@ def unicycle_python(t_end: float = 20.0, h: float = 1e-3, gains=None, n_out: int
     if law is None:
         uni = Unicycle(**dict(p0, **(params or {})))
         law = SlidingModeTracking(uni, kinematic_controller(controller, g), SlidingModeGains(g["lambda"], g["k_s"]))
+    else:
+        uni = law.system  # the plant is the law's model (the unicycle has no model-mismatch input)
     ref = Lemniscate(**dict(l0, **(lemniscate or {}))) if reference is None else reference
     x0 = x00 if x0 is None else x0
     ic = InitialState(SE2.from_pose(*x0), np.asarray(sigma0, float), np.asarray(sigma_dot0, float), np.zeros(0))
