@@ -1,13 +1,25 @@
 """The campaign driver on Dask (``dask.distributed``): batches of runs as tasks, one Parquet file per finished batch.
 
-No scheduler address: an embedded ``LocalCluster`` of ``workers`` processes (one thread each). With
-``scheduler="tcp://host:8786"`` the same tasks go to an existing cluster (``dask scheduler`` and ``dask worker``
-processes started in this project's environment, with the FMU folder at the same path; dask-jobqueue starts such
-workers on Slurm/PBS). Rows do not depend on the cluster: each run's inputs come from (seed, sample index) only.
+No scheduler address: an embedded ``LocalCluster`` of ``workers`` processes (one thread each, see
+:func:`local_cluster`). With ``scheduler="tcp://host:8786"`` the same tasks go to an existing cluster (``dask
+scheduler`` and ``dask worker`` processes started in this project's environment, with the FMU folder at the same
+path; dask-jobqueue starts such workers on Slurm/PBS). Rows do not depend on the cluster: each run's inputs come from
+(seed, sample index) only.
 
-A batch whose task fails as a whole (a worker process died, e.g. on a crash inside an FMU) is split into single-run
-tasks; a single run that fails that way is recorded as failed with the reason. The campaign itself never stops on a
-run.
+A worker process that dies (e.g. an FMU crashing inside a run) takes down the task it was running and every task
+the scheduler had assigned to it: Dask marks each of them "suspicious" and reschedules it, until a task has been on
+``distributed.scheduler.allowed-failures`` + 1 dead workers (our LocalCluster: 0, i.e. at the first death; Dask's
+default is 3), then fails it with ``KilledWorker``. Which tasks shared the dead worker is up to the scheduler, so
+the engine does not take such a failure as a verdict on the runs of the task:
+
+1. the batch phase: every batch is one task; a batch task that fails as a whole (``KilledWorker`` or any error
+   outside a run, which ``run_sample`` would have recorded) is set aside;
+2. when every batch task has finished, each set-aside batch is re-run as single-run tasks, **one at a time, alone
+   on the cluster**: a worker that dies now died in that run. A single run whose task fails is recorded as failed
+   (``failure = "worker failed: ..."``, the same text whatever the cluster); the others give the rows of a clean
+   campaign (bitwise: runs do not depend on the worker), and the batch's file is written once, with all its rows.
+
+The campaign itself never stops on a run, and ``--resume`` redoes only batches without a file.
 """
 from __future__ import annotations
 
@@ -26,6 +38,22 @@ def default_batch_size(samples: int, workers: int) -> int:
     """Enough tasks to keep every worker busy to the end (≥ 4 per worker), at most DEFAULT_MAX_BATCH runs each
     (a batch of 25 spacecraft or unicycle runs is ≥ 2 s of work, against ~ 1 ms of Dask overhead per task)."""
     return max(1, min(DEFAULT_MAX_BATCH, math.ceil(samples / (4 * max(1, workers)))))
+
+
+# the embedded cluster: worker deaths are handled by the engine (above), not retried by the scheduler
+CLUSTER_CONFIG = {"distributed.scheduler.allowed-failures": 0}
+
+
+def local_cluster(workers: int, **kw):
+    """The embedded ``LocalCluster`` of a campaign: ``workers`` processes of one thread, the engine's scheduler
+    settings (:data:`CLUSTER_CONFIG`), no dashboard port clash (``:0``), Dask's logs from ERROR up."""
+    import dask
+    from distributed import LocalCluster
+
+    opts = dict(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=40)
+    opts.update(kw)
+    with dask.config.set(CLUSTER_CONFIG):
+        return LocalCluster(**opts)
 
 
 def _task(spec_data, seed, indices, fmu_dir):
@@ -74,14 +102,9 @@ def run_campaign(spec, samples: int, out, *, seed: int = 0, workers: int | None 
 
     own = None
     if client is None:
-        from distributed import Client, LocalCluster
+        from distributed import Client
 
-        if scheduler:
-            own = Client(scheduler)
-        else:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=":0", silence_logs=40)
-            own = Client(cluster)
+        own = Client(scheduler) if scheduler else Client(local_cluster(workers))
         client = own
     try:
         n_workers = len(client.scheduler_info().get("workers", {}))
@@ -123,40 +146,55 @@ def _drive(client, spec_data, seed, samples, batch_size, todo, fmu_dir, folder, 
         from tqdm import tqdm
 
         bar = tqdm(total=samples, initial=skipped, unit="run", dynamic_ncols=True, smoothing=0.1)
-    futures = {}
-    for b in todo:
-        f = client.submit(_task, spec_data, seed, _indices(b, batch_size, samples), fmu_dir, pure=False,
-                          retries=0)
-        futures[f] = (b, None)
-    parts: dict = {}  # batch -> {index: row} of a batch split into single runs
-    ran = 0
-    ac = as_completed(list(futures))
-    for f in ac:
-        b, single = futures.pop(f)
+    futures = {client.submit(_task, spec_data, seed, _indices(b, batch_size, samples), fmu_dir, pure=False,
+                             retries=0): b for b in todo}
+    ran, set_aside = 0, []
+    for f in as_completed(list(futures)):  # 1. the batches, in parallel
+        b = futures.pop(f)
         try:
             rows, info = f.result()
-        except Exception as exc:
-            if single is None:  # the batch as a whole failed: one task per run, to find the run that failed
-                parts[b] = {}
-                for i in _indices(b, batch_size, samples):
-                    g = client.submit(_task, spec_data, seed, [i], fmu_dir, pure=False, retries=0)
-                    futures[g] = (b, i)
-                    ac.add(g)
-                continue
-            rows, info = [_failed_row(spec_data, seed, single, exc)], {"wall_s": float("nan"), "runs": 1}
-        f.release()
+        except Exception:
+            set_aside.append(b)
+            continue
+        finally:
+            f.release()
+        folder.write_batch(b, rows, info)
         ran += len(rows)
         if bar:
             bar.update(len(rows))
-        if single is None:
-            folder.write_batch(b, rows, info)
-            continue
-        parts[b].update({r["sample"]: r for r in rows})
-        if len(parts[b]) == len(_indices(b, batch_size, samples)):
-            folder.write_batch(b, list(parts.pop(b).values()), {"split": True, **info})
+    for b in sorted(set_aside):  # 2. their runs one at a time, nothing else on the cluster
+        rows, wall, cpu = [], 0.0, 0.0
+        for i in _indices(b, batch_size, samples):
+            g = client.submit(_task, spec_data, seed, [i], fmu_dir, pure=False, retries=0)
+            try:
+                r, info = g.result()
+                wall, cpu = wall + info["wall_s"], cpu + info["cpu_s"]
+            except Exception as exc:
+                r = [_failed_row(spec_data, seed, i, exc)]
+            finally:
+                g.release()
+            rows += r
+            if bar:
+                bar.update(len(r))
+        folder.write_batch(b, rows, {"split": True, "wall_s": wall, "cpu_s": cpu, "runs": len(rows),
+                                     "failed_tasks": sum(1 for r in rows if r["failure"].startswith(WORKER_FAILED))})
+        ran += len(rows)
     if bar:
         bar.close()
     return ran
+
+
+WORKER_FAILED = "worker failed: "
+
+
+def _worker_failure(exc) -> str:
+    """The failure reason of a run whose task failed as a whole: the same text on any cluster (a KilledWorker's
+    message names the task key, the worker address and the scheduler's allowed-failures)."""
+    from distributed import KilledWorker
+
+    if isinstance(exc, KilledWorker):
+        return WORKER_FAILED + "the worker process died during this run (Dask KilledWorker)"
+    return " ".join(f"{WORKER_FAILED}{type(exc).__name__}: {exc}".split())[:2000]
 
 
 def _failed_row(spec_data, seed, i, exc) -> dict:
@@ -170,6 +208,6 @@ def _failed_row(spec_data, seed, i, exc) -> dict:
     row = {"sample": s.index, **s.inputs}
     row.update({k: m.nan for k in metric_names(spec_data["system"]["kind"])})
     row.update(converged=False, failed=True,
-               failure=" ".join(f"worker failed: {type(exc).__name__}: {exc}".split())[:2000],
+               failure=_worker_failure(exc),
                overrides="\n".join(s.overrides))
     return ordered(row, spec_data["system"]["kind"], s)

@@ -38,7 +38,9 @@ def _cosim(kind: str, fmu_dir: str, sensor: bool = False):
     if sim is None:
         from ..cosim import spacecraft_cosim, unicycle_cosim
 
-        sim = (spacecraft_cosim(fmu_dir, sensor=sensor) if kind == "spacecraft" else unicycle_cosim(fmu_dir)).open()
+        sim = spacecraft_cosim(fmu_dir, sensor=sensor) if kind == "spacecraft" else unicycle_cosim(fmu_dir)
+        sim.reuse_records = True  # each run is reduced to its row before the next: no fresh record pages per run
+        sim.open()
         cache[key] = sim
         _local.loads = getattr(_local, "loads", 0) + 1
     return sim

@@ -77,6 +77,11 @@ class CoSimulation:
     ``open()`` (or ``with``) loads the FMUs and plans once; ``run`` then reuses them until ``close()``. Without
     ``open()``, each ``run`` loads, runs and frees. Changing ``fmus``/``connections`` of an open co-simulation has no
     effect until it is closed.
+
+    reuse_records : record every run into the same buffers (kept while open, grown when a run needs more rows)
+    instead of fresh arrays: a run's result is then valid only until the next ``run`` (its series are views into
+    the buffers). For campaigns, which reduce each run to metrics before the next: a fresh (n, outputs) float64
+    record per run means fresh pages, i.e. one page fault per 4 KiB written, every run.
     """
 
     fmus: dict
@@ -84,6 +89,7 @@ class CoSimulation:
     parameters: dict = field(default_factory=dict)
     echo_log: bool = False
     loop: str = "auto"
+    reuse_records: bool = False
 
     def __post_init__(self):
         if self.loop not in LOOPS:
@@ -93,6 +99,7 @@ class CoSimulation:
         self._loop = None
         self._log = None
         self._used = False
+        self._records = None  # (ts, rec) buffers of reuse_records
         self.setup_time_s = 0.0  # wall time of the last run's setup (load or reset, parameters, initialization)
         self.setup_cpu_s = 0.0   # and the process CPU time it took
 
@@ -124,6 +131,7 @@ class CoSimulation:
 
     def close(self) -> None:
         insts, self._insts, self._loop, self._schedule = self._insts, None, None, None
+        self._records = None
         for inst in (insts or {}).values():
             inst.close()
 
@@ -207,8 +215,14 @@ class CoSimulation:
     def _steps(self, t0, h, n_steps, stride, progress, chunk, params, wall0, t_end):
         loop = self._loop
         n_rec = n_steps // stride + (1 if n_steps % stride else 0) + 1
-        rec = np.empty((n_rec, loop.V.size))
-        ts = np.empty(n_rec)
+        if self.reuse_records:
+            buf = self._records
+            if buf is None or len(buf[0]) < n_rec or buf[1].shape[1] != loop.V.size:
+                buf = self._records = (np.empty(n_rec), np.empty((n_rec, loop.V.size)))
+            ts, rec = buf[0][:n_rec], buf[1][:n_rec]  # leading rows of C-contiguous arrays: C-contiguous
+        else:
+            rec = np.empty((n_rec, loop.V.size))
+            ts = np.empty(n_rec)
         j, k = 0, 0
         try:
             while k < n_steps:
@@ -221,7 +235,9 @@ class CoSimulation:
             partial = self._result(self._schedule, loop, ts[:f.j].copy(), rec[:f.j].copy(), h, n_steps, stride,
                                    t_end, time.perf_counter() - wall0, params)
             raise self._insts[f.inst].fail(f.function, f.status, t0 + f.k * h, partial) from None
-        return ts[:j].copy(), rec[:j].copy()
+        if j < n_rec:  # (not after a complete run, which writes every row)
+            return ts[:j].copy(), rec[:j].copy()
+        return ts, rec  # no copy (with reuse_records: the buffers, valid until the next run)
 
     def _result(self, schedule, loop, t, rec, h, n_steps, stride, t_end, wall, params) -> SimulationResult:
         series = {name: rec[:, j] for j, name in enumerate(schedule.out_names)}

@@ -1,0 +1,166 @@
+"""The campaign's failure paths on a two-worker LocalCluster: a run that exceeds ``campaign.run_timeout``, and a
+run whose worker process dies. Both with a test-only build of the plant FMU (built here, in the test's folder):
+the real Spacecraft3RW sources linked with ``-Wl,--wrap=cs_do_step`` and a wrapper that, in the one run whose
+initial quaternion is exactly that of a chosen sample, sleeps or calls abort() at the step from t = T_HOOK. No such
+code is in the FMUs that `make fmus` builds, so nothing in a spec can reach it.
+
+Expected values: the other runs' rows from a plain loop in this process on the normal FMUs (an independent path:
+no Dask, no hook), bitwise."""
+import importlib.util
+import json
+import shutil
+import sys
+
+import numpy as np
+import pytest
+
+from geosmc.campaign import read_runs, run_campaign
+from geosmc.campaign.engine import local_cluster
+from geosmc.campaign.running import run_batch
+from geosmc.campaign.sampling import sample
+from geosmc.fmus.sources import source_dir
+from geosmc.spec import load_spec
+
+SPEC = ["run.t_end=300.0"]  # 3000 steps of 0.1 s: the timeout check runs after steps 2000 and 3000
+N, BATCH, TARGET = 12, 4, 5  # sample 5: the second of batch 1 (samples 4..7)
+T_HOOK = 150.0               # s: the middle of the run
+
+HOOK = r"""
+#define _POSIX_C_SOURCE 199309L
+#include <stdlib.h>
+#include <time.h>
+#include <sys/resource.h>
+#include "model.h"
+
+int __real_cs_do_step(ModelInstance *M, const char *fname, double t, double h);
+
+/* test only: the run whose q0[1] is TARGET_Q0, at its step from T_HOOK */
+int __wrap_cs_do_step(ModelInstance *M, const char *fname, double t, double h) {
+    if (M->r[VR_q0_1] == TARGET_Q0 && t >= T_HOOK && t < T_HOOK + 0.5 * h) {
+#ifdef HOOK_ABORT
+        struct rlimit none = {0, 0};
+        setrlimit(RLIMIT_CORE, &none); /* no core file */
+        abort();
+#else
+        struct timespec d = {1, 0};    /* 1 s */
+        nanosleep(&d, NULL);
+#endif
+    }
+    return __real_cs_do_step(M, fname, t, h);
+}
+"""
+
+
+def _build_module():
+    root = source_dir()
+    sys.path.insert(0, str(root / "tools"))
+    try:
+        spec = importlib.util.spec_from_file_location("_fmu_build_hook", root / "build.py")
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+    finally:
+        sys.path.remove(str(root / "tools"))
+    return mod
+
+
+def hooked_fmus(tmp, fmu_dir, target_q0: float, abort: bool):
+    """A copy of the FMU folder whose Spacecraft3RW sleeps 1 s (or aborts) in the run with q0[1] == target_q0."""
+    build = _build_module()
+    out = tmp / ("abort" if abort else "sleep")
+    shutil.copytree(fmu_dir, out)
+    (out / "Spacecraft3RW.fmu").unlink()
+    hook = tmp / "hook.c"
+    hook.write_text(HOOK)
+    cflags = build.CFLAGS + ["-Wl,--wrap=cs_do_step", str(hook), f"-DTARGET_Q0={target_q0.hex()}",
+                             f"-DT_HOOK={T_HOOK!r}"] + (["-DHOOK_ABORT"] if abort else [])
+    name, ok, msg = build.build_model("Spacecraft3RW", build.find_cc(), build.fmi_include_dir(), str(tmp / "gen"),
+                                      str(out), True, cflags, versions=(2,))
+    assert ok, msg
+    return out
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    from distributed import Client
+
+    c = local_cluster(2)
+    client = Client(c)
+    yield client
+    client.close()
+    c.close()
+
+
+def _clean_rows(spec, fmu_dir):
+    """The campaign's rows from a plain loop in this process on the normal FMUs."""
+    return run_batch(spec.data, 0, range(N), str(fmu_dir))
+
+
+def _assert_rows_equal(rows, clean, skip):
+    for k in rows:
+        want = np.array([r[k] for i, r in enumerate(clean) if i != skip])
+        got = np.delete(rows[k], skip)
+        if want.dtype.kind == "f":
+            assert np.array_equal(got, want, equal_nan=True), k  # bitwise, NaN where NaN
+        else:
+            assert (got == want).all(), k
+
+
+def test_a_run_over_the_timeout_is_failed_and_the_others_intact(tmp_path, fmu_dir, cluster):
+    spec = load_spec("spacecraft_almost_global", SPEC + ["campaign.run_timeout=0.5"])
+    q0 = sample(spec.data, 0, TARGET).data["initial"]["q0"][0]
+    fmus = hooked_fmus(tmp_path, fmu_dir, q0, abort=False)
+    out = tmp_path / "c"
+    res = run_campaign(spec, N, out, seed=0, batch_size=BATCH, fmu_dir=fmus, progress=False, client=cluster,
+                       log=None)
+    assert res["ran"] == N
+    rows = read_runs(out)
+    assert list(rows["sample"]) == list(range(N))
+    assert list(np.flatnonzero(rows["failed"])) == [TARGET]
+    # the 1 s sleep at t = 150 s is seen at the first check after it, after step 2000 (t = 200 s)
+    assert rows["failure"][TARGET] == ("RunTimeout: timeout: run exceeded campaign.run_timeout = 0.5 s wall at "
+                                       "t = 200 s of 300 s"), rows["failure"][TARGET]
+    assert np.isnan(rows["peak_tau"][TARGET]) and not rows["converged"][TARGET]
+    assert rows["initial_angle"][TARGET] == sample(spec.data, 0, TARGET).inputs["initial_angle"]
+    _assert_rows_equal(rows, _clean_rows(spec, fmu_dir), TARGET)
+    # the timed-out run's FMUs were discarded: the batch loaded them again for the runs after it
+    info = {i["batch"]: i for i in map(json.loads, (out / "batches.jsonl").read_text().splitlines())}
+    assert sorted(info) == [0, 1, 2] and not any(i.get("split") for i in info.values())
+    assert info[1]["fmu_loads"] >= 2  # (a worker's loads so far: 1 on a fresh worker without a discard)
+
+
+def test_a_run_that_kills_its_worker_is_failed_and_resume_repeats_nothing(tmp_path, fmu_dir, cluster):
+    spec = load_spec("spacecraft_almost_global", SPEC)
+    q0 = sample(spec.data, 0, TARGET).data["initial"]["q0"][0]
+    fmus = hooked_fmus(tmp_path, fmu_dir, q0, abort=True)
+    out = tmp_path / "c"
+    res = run_campaign(spec, N, out, seed=0, batch_size=BATCH, fmu_dir=fmus, progress=False, client=cluster,
+                       log=None)
+    assert res["ran"] == N
+    rows = read_runs(out)
+    assert list(rows["sample"]) == list(range(N))
+    assert list(np.flatnonzero(rows["failed"])) == [TARGET]
+    assert rows["failure"][TARGET] == "worker failed: the worker process died during this run (Dask KilledWorker)"
+    assert np.isnan(rows["final_pose_error"][TARGET])
+    assert rows["initial_angle"][TARGET] == sample(spec.data, 0, TARGET).inputs["initial_angle"]
+    _assert_rows_equal(rows, _clean_rows(spec, fmu_dir), TARGET)
+    lines = [json.loads(x) for x in (out / "batches.jsonl").read_text().splitlines()]
+    assert sorted(i["batch"] for i in lines) == [0, 1, 2]  # each batch written once
+    split = {i["batch"]: i for i in lines if i.get("split")}
+    assert 1 in split and split[1]["runs"] == BATCH and split[1]["failed_tasks"] == 1
+    assert sorted(p.name for p in (out / "runs").iterdir()) == [f"part-{b:06d}.parquet" for b in range(3)]
+
+    # resume of the finished campaign: nothing to do
+    res = run_campaign(spec, N, out, seed=0, fmu_dir=fmus, progress=False, client=cluster, log=None, resume=True)
+    assert (res["ran"], res["skipped"]) == (0, N)
+    # the split batch's file lost: resume redoes that batch only, to the same rows (the failure text included)
+    kept = {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir() if p.name != "part-000001.parquet"}
+    (out / "runs" / "part-000001.parquet").unlink()
+    res = run_campaign(spec, N, out, seed=0, fmu_dir=fmus, progress=False, client=cluster, log=None, resume=True)
+    assert (res["ran"], res["skipped"]) == (BATCH, N - BATCH)
+    assert {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir() if p.name in kept} == kept
+    again = read_runs(out)
+    for k in rows:
+        assert np.array_equal(again[k], rows[k], equal_nan=True) if rows[k].dtype.kind == "f" else \
+            (again[k] == rows[k]).all(), k
+    lines = [json.loads(x) for x in (out / "batches.jsonl").read_text().splitlines()]
+    assert sorted(i["batch"] for i in lines) == [0, 1, 1, 2]
