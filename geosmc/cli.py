@@ -304,6 +304,18 @@ def _json_default(o):
 
 
 def cmd_bench(args) -> int:
+    if args.campaign_only:
+        from .campaign.bench import campaign_bench, format_campaign_bench
+
+        out = Path(args.out)
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise CLIError(f"--out: cannot create {out} ({exc.strerror or exc})") from None
+        report = campaign_bench(str(_fmu_dir(args)), quick=args.quick)
+        (out / "campaign_bench.json").write_text(json.dumps(report, indent=2))
+        print(format_campaign_bench(report))
+        return 0
     from .scenarios.bench import run_bench
 
     run_bench(args.out, t_end=args.t_end, fmu_dir=str(_fmu_dir(args)), repeat=args.repeat, quick=args.quick)
@@ -508,6 +520,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--repeat", type=int, default=5, metavar="N", help="interleaved repetitions, medians reported")
     b.add_argument("--quick", action="store_true", help="short horizons and 2 repetitions (smoke test)")
     b.add_argument("--fmu-dir", default=None, metavar="DIR", help="folder with the FMUs")
+    b.add_argument("--campaign-only", action="store_true",
+                   help="only the Dask campaign figures (throughput, speed-up 1 → 2 workers, overhead against a "
+                        "plain loop), written to DIR/campaign_bench.json")
     b.set_defaults(func=cmd_bench)
     _add_compare(sub, spec_args)
     _campaign_parser(sub, fmt, spec_args)

@@ -40,8 +40,19 @@ def default_batch_size(samples: int, workers: int) -> int:
     return max(1, min(DEFAULT_MAX_BATCH, math.ceil(samples / (4 * max(1, workers)))))
 
 
-# the embedded cluster: worker deaths are handled by the engine (above), not retried by the scheduler
-CLUSTER_CONFIG = {"distributed.scheduler.allowed-failures": 0}
+# The embedded cluster's settings (measured: `geosmc bench --campaign-only`, README "Campaigns"):
+CLUSTER_CONFIG = {
+    # worker deaths are handled by the engine (above), not retried by the scheduler
+    "distributed.scheduler.allowed-failures": 0,
+    # Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536, which also fixes glibc's mmap threshold at
+    # 128 KiB: every record array or (n, 9) temporary of a run is then a fresh mmap, i.e. one page fault per 4 KiB
+    # (+300 faults and +0.5 ms system time per 300 s spacecraft run). The workers hold no data: glibc's defaults
+    # (those of the plain process the bench compares with)
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    # the statistical profiler walks the task thread's stack every 10 ms (CPU taken from the other worker on a
+    # machine with as many workers as cores); the dashboard's task stream and progress stay
+    "distributed.worker.profile.enabled": False,
+}
 
 
 def local_cluster(workers: int, **kw):
@@ -59,11 +70,20 @@ def local_cluster(workers: int, **kw):
 def _task(spec_data, seed, indices, fmu_dir):
     from .running import fmu_loads, run_batch
 
-    t0, c0 = time.perf_counter(), time.thread_time()
+    t0, c0, f0 = time.perf_counter(), time.thread_time(), _faults()
     rows = run_batch(spec_data, seed, indices, fmu_dir)
-    return rows, {"wall_s": time.perf_counter() - t0, "cpu_s": time.thread_time() - c0, "runs": len(rows),
-                  "host": socket.gethostname(),
-                  "pid": os.getpid(), "fmu_loads": fmu_loads()}
+    return rows, {"wall_s": time.perf_counter() - t0, "cpu_s": time.thread_time() - c0, "minflt": _faults() - f0,
+                  "runs": len(rows), "host": socket.gethostname(), "pid": os.getpid(), "fmu_loads": fmu_loads()}
+
+
+def _faults() -> int:
+    """Minor page faults of this thread so far (0 where the platform does not count them per thread)."""
+    try:
+        import resource
+
+        return resource.getrusage(resource.RUSAGE_THREAD).ru_minflt
+    except (ImportError, AttributeError, OSError):
+        return 0
 
 
 def run_campaign(spec, samples: int, out, *, seed: int = 0, workers: int | None = None,
@@ -163,12 +183,12 @@ def _drive(client, spec_data, seed, samples, batch_size, todo, fmu_dir, folder, 
         if bar:
             bar.update(len(rows))
     for b in sorted(set_aside):  # 2. their runs one at a time, nothing else on the cluster
-        rows, wall, cpu = [], 0.0, 0.0
+        rows, wall, cpu, minflt = [], 0.0, 0.0, 0
         for i in _indices(b, batch_size, samples):
             g = client.submit(_task, spec_data, seed, [i], fmu_dir, pure=False, retries=0)
             try:
                 r, info = g.result()
-                wall, cpu = wall + info["wall_s"], cpu + info["cpu_s"]
+                wall, cpu, minflt = wall + info["wall_s"], cpu + info["cpu_s"], minflt + info["minflt"]
             except Exception as exc:
                 r = [_failed_row(spec_data, seed, i, exc)]
             finally:
@@ -176,7 +196,7 @@ def _drive(client, spec_data, seed, samples, batch_size, todo, fmu_dir, folder, 
             rows += r
             if bar:
                 bar.update(len(r))
-        folder.write_batch(b, rows, {"split": True, "wall_s": wall, "cpu_s": cpu, "runs": len(rows),
+        folder.write_batch(b, rows, {"split": True, "wall_s": wall, "cpu_s": cpu, "minflt": minflt, "runs": len(rows),
                                      "failed_tasks": sum(1 for r in rows if r["failure"].startswith(WORKER_FAILED))})
         ran += len(rows)
     if bar:
