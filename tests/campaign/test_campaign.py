@@ -125,14 +125,15 @@ def test_settle_time_is_the_last_crossing():
 # ---------------------------------------------------------------------------------------------- on Dask
 @pytest.fixture(scope="module")
 def clusters():
-    from distributed import Client, LocalCluster
+    from distributed import Client
+
+    from geosmc.campaign.engine import local_cluster
 
     made = {}
 
-    def get(n):  # one cluster of n workers per module
+    def get(n):  # one cluster of n workers per module (the engine's embedded cluster)
         if n not in made:
-            c = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                             silence_logs=40)
+            c = local_cluster(n)
             made[n] = (Client(c), c)
         return made[n][0]
 

@@ -90,6 +90,21 @@ def cluster():
     c.close()
 
 
+def test_the_embedded_cluster_has_the_engines_settings(cluster):
+    """Each key of engine.CLUSTER_CONFIG is a key of Dask's own configuration (a misspelt key would be ignored
+    silently), and the running scheduler, nannies and workers apply them."""
+    import dask
+
+    from geosmc.campaign.engine import CLUSTER_CONFIG
+
+    for key in CLUSTER_CONFIG:
+        dask.config.get(key)  # KeyError if Dask has no such setting
+    assert cluster.run_on_scheduler(lambda dask_scheduler: dask_scheduler.allowed_failures) == 0
+    nannies = cluster.cluster.workers.values()
+    assert nannies and all("MALLOC_TRIM_THRESHOLD_" not in n.pre_spawn_env for n in nannies)
+    assert set(cluster.run(lambda: dask.config.get("distributed.worker.profile.enabled")).values()) == {False}
+
+
 def _clean_rows(spec, fmu_dir):
     """The campaign's rows from a plain loop in this process on the normal FMUs."""
     return run_batch(spec.data, 0, range(N), str(fmu_dir))
