@@ -179,3 +179,12 @@ def test_a_run_that_kills_its_worker_is_failed_and_resume_repeats_nothing(tmp_pa
             (again[k] == rows[k]).all(), k
     lines = [json.loads(x) for x in (out / "batches.jsonl").read_text().splitlines()]
     assert sorted(i["batch"] for i in lines) == [0, 1, 1, 2]
+
+
+def test_bench_campaign_only_bad_out_is_one_line(tmp_path, capsys):
+    from geosmc import cli
+
+    (tmp_path / "f").write_text("a file")
+    rc = cli.main(["bench", "--campaign-only", "--quick", "--out", str(tmp_path / "f" / "b")])
+    err = capsys.readouterr().err
+    assert rc == 2 and len(err.strip().splitlines()) == 1 and "--out: cannot create" in err, err
