@@ -70,21 +70,24 @@ def campaign_bench(fmu_dir, quick: bool = False) -> dict:
     tmp = tempfile.mkdtemp(prefix="geosmc-campaign-bench-")
     out = {"cases": {}, "targets": TARGETS, "cores": os.cpu_count(),
            "load_average_at_start": list(os.getloadavg())}
+    cases, plain = {}, {}
+    for name, (builtin, over, runs) in CASES.items():
+        cases[name] = (builtin, over, max(8, runs // 8) if quick else runs, load_spec(builtin, over))
+    # the plain loops first: in this process before any Dask thread exists (a cluster's scheduler and nannies
+    # would share this process's GIL and cores with the loop)
+    for name, (builtin, over, runs, spec) in cases.items():
+        run_batch(spec.data, 99, range(2), str(fmu_dir))  # FMUs loaded before timing
+        # the same clocks as a worker's task (_task): wall, and this thread's CPU and page faults
+        t0, c0, f0 = time.perf_counter(), time.thread_time(), _thread_faults()
+        run_batch(spec.data, 0, range(runs), str(fmu_dir))
+        plain[name] = (time.perf_counter() - t0, time.thread_time() - c0, _thread_faults() - f0)
     clients = {}
     try:
         for n in (1, 2):
             clients[n] = _cluster(n)
         out["empty_dask_task_ms"] = {n: empty_task_ms(clients[n][0]) for n in (1, 2)}
-        for name, (builtin, over, runs) in CASES.items():
-            if quick:
-                runs = max(8, runs // 8)
-            spec = load_spec(builtin, over)
-            run_batch(spec.data, 99, range(2), str(fmu_dir))  # plain loop: FMUs loaded before timing
-            # the same clocks as a worker's task (_task): wall, and this thread's CPU and page faults
-            t0, c0, f0 = time.perf_counter(), time.thread_time(), _thread_faults()
-            run_batch(spec.data, 0, range(runs), str(fmu_dir))
-            plain, plain_cpu = time.perf_counter() - t0, time.thread_time() - c0
-            plain_faults = _thread_faults() - f0
+        for name, (builtin, over, runs, spec) in cases.items():
+            plain_wall, plain_cpu, plain_faults = plain[name]
             walls, busy, cpu, faults, driver_cpu, worker_cpu = {}, {}, {}, {}, {}, {}
             for n in (1, 2):
                 client = clients[n][0]
@@ -105,12 +108,12 @@ def campaign_bench(fmu_dir, quick: bool = False) -> dict:
             out["cases"][name] = {
                 "spec": f"{builtin} " + " ".join(f"--set {o}" for o in over), "runs": runs,
                 "batch_size": default_batch_size(runs, 2),
-                "plain_loop_s": plain, "plain_loop_ms_per_run": plain / runs * 1e3,
-                "plain_loop_runs_per_min_per_core": runs / plain * 60.0,
+                "plain_loop_s": plain_wall, "plain_loop_ms_per_run": plain_wall / runs * 1e3,
+                "plain_loop_runs_per_min_per_core": runs / plain_wall * 60.0,
                 "dask_1_worker_s": walls[1], "dask_2_workers_s": walls[2],
                 "dask_2_workers_runs_per_min_per_core": runs / walls[2] * 60.0 / 2,
                 "speedup_1_to_2": walls[1] / walls[2],
-                "dask_overhead_vs_plain_loop": walls[1] / plain - 1.0,
+                "dask_overhead_vs_plain_loop": walls[1] / plain_wall - 1.0,
                 # the campaign's wall time against its workers' busy time (task wall summed / workers): the part
                 # of the overhead that is Dask and the driver, not CPU contention on a shared machine
                 "worker_ms_per_run": {n: busy[n] / runs * 1e3 for n in (1, 2)},
