@@ -168,5 +168,6 @@ def format_campaign_bench(r: dict) -> str:
             f"{c['driver_cpu_ms_per_run'][1]:.2f} / {c['driver_cpu_ms_per_run'][2]:.2f} ms/run) over the loop's − 1: "
             f"{c['dask_cpu_overhead_vs_plain_loop'][1]:+.1%} / {c['dask_cpu_overhead_vs_plain_loop'][2]:+.1%}")
         pf = c["page_faults_per_run"]
-        lines.append(f"    {'':<16} page faults per run: plain loop {pf['plain']:.0f}, workers {pf[1]:.0f} / {pf[2]:.0f}")
+        lines.append(f"    {'':<16} page faults per run: plain loop {pf['plain']:.0f}, workers {pf[1]:.0f} / "
+                     f"{pf[2]:.0f}")
     return "\n".join(lines)

@@ -36,7 +36,8 @@ DEFAULT_MAX_BATCH = 25
 
 def default_batch_size(samples: int, workers: int) -> int:
     """Enough tasks to keep every worker busy to the end (≥ 4 per worker), at most DEFAULT_MAX_BATCH runs each
-    (a batch of 25 spacecraft or unicycle runs is ≥ 2 s of work, against ~ 1 ms of Dask overhead per task)."""
+    (25 runs of the built-in campaigns, 1800 s spacecraft ≈ 35 ms or 40 s unicycle ≈ 25 ms each, are ≈ 0.6–0.9 s
+    of work, against 2–4 ms of wall per Dask task: `geosmc bench --campaign-only`)."""
     return max(1, min(DEFAULT_MAX_BATCH, math.ceil(samples / (4 * max(1, workers)))))
 
 
@@ -45,9 +46,10 @@ CLUSTER_CONFIG = {
     # worker deaths are handled by the engine (above), not retried by the scheduler
     "distributed.scheduler.allowed-failures": 0,
     # Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536, which also fixes glibc's mmap threshold at
-    # 128 KiB: every record array or (n, 9) temporary of a run is then a fresh mmap, i.e. one page fault per 4 KiB
-    # (+300 faults and +0.5 ms system time per 300 s spacecraft run). The workers hold no data: glibc's defaults
-    # (those of the plain process the bench compares with)
+    # 128 KiB: every (n, 9) temporary of a run is then a fresh mmap, i.e. one page fault per 4 KiB written (measured
+    # per 300 s spacecraft run: 0 → 450 faults, 5.6 → 7.1 ms CPU). The workers hold no data: glibc's defaults, those
+    # of the plain process the bench compares with. (A process in which a LocalCluster with Dask's defaults was
+    # started has the variable in os.environ, and its later workers inherit it.)
     "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
     # the statistical profiler walks the task thread's stack every 10 ms (CPU taken from the other worker on a
     # machine with as many workers as cores); the dashboard's task stream and progress stay
@@ -196,8 +198,9 @@ def _drive(client, spec_data, seed, samples, batch_size, todo, fmu_dir, folder, 
             rows += r
             if bar:
                 bar.update(len(r))
-        folder.write_batch(b, rows, {"split": True, "wall_s": wall, "cpu_s": cpu, "minflt": minflt, "runs": len(rows),
-                                     "failed_tasks": sum(1 for r in rows if r["failure"].startswith(WORKER_FAILED))})
+        failed = sum(1 for r in rows if r["failure"].startswith(WORKER_FAILED))
+        folder.write_batch(b, rows, {"split": True, "wall_s": wall, "cpu_s": cpu, "minflt": minflt,
+                                     "runs": len(rows), "failed_tasks": failed})
         ran += len(rows)
     if bar:
         bar.close()
