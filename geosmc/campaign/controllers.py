@@ -164,7 +164,6 @@ def cosim(kind: str, name: str, fmu_dir: str, sensor: bool = False):
     """The open co-simulation of baseline ``name`` for this worker thread (loaded on first use, reused after): the
     spec's loop (geosmc.cosim.spacecraft_cosim / unicycle_cosim) with the controller FMU swapped."""
     from ..cosim import spacecraft_cosim, unicycle_cosim
-    from ..cosim.master import CoSimulation
 
     cache = getattr(_local, "sims", None)
     if cache is None:
@@ -172,16 +171,10 @@ def cosim(kind: str, name: str, fmu_dir: str, sensor: bool = False):
     key = (kind, name, str(fmu_dir), sensor)
     sim = cache.get(key)
     if sim is None:
-        proto = (spacecraft_cosim if kind == "spacecraft" else unicycle_cosim)(fmu_dir, sensor=sensor)
-        own, model = OWN[kind], BASELINE_FMUS[name]
-        fmus = {(model if n == own else n): (p.replace(f"{own}.fmu", f"{model}.fmu") if n == own else p)
-                for n, p in proto.fmus.items()}
-
-        def ren(v):
-            inst, var = v.split(".", 1)
-            return f"{model}.{var}" if inst == own else v
-
-        sim = CoSimulation(fmus, [(ren(a), ren(b)) for a, b in proto.connections]).open()
+        sim = (spacecraft_cosim if kind == "spacecraft" else unicycle_cosim)(fmu_dir, sensor=sensor,
+                                                                             controller=BASELINE_FMUS[name])
+        sim.reuse_records = True  # each run is reduced to its row before the next (as geosmc.campaign.running)
+        sim.open()
         cache[key] = sim
         _local.loads = getattr(_local, "loads", 0) + 1
     return sim
