@@ -2,7 +2,6 @@
 closed-loop co-simulation (plant and reference FMUs) against the Python sampled-data run, and bad parameters/inputs."""
 import os
 import shutil
-import subprocess
 import sys
 
 import numpy as np
@@ -19,17 +18,6 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 FMU_DIR = os.path.join(ROOT, "build", "fmus")
 NEEDED = ["SpacecraftMRPFeedback", "SpacecraftQuaternionSMC", "UnicycleKanayama", "UnicycleSamson", "SpacecraftSMC",
           "UnicycleSMC", "Spacecraft3RW", "Unicycle", "AttitudeReference", "Lemniscate"]
-
-
-@pytest.fixture(scope="module")
-def fmu_dir():
-    missing = [m for m in NEEDED if not os.path.exists(os.path.join(FMU_DIR, m + ".fmu"))]
-    if missing:
-        if shutil.which(os.environ.get("CC", "cc").split()[0]) is None:
-            pytest.skip("no C compiler to build the FMUs")
-        subprocess.run([sys.executable, os.path.join(ROOT, "fmu_src", "build.py"), "--out", FMU_DIR, "-q",
-                        "--model", *missing], check=True)
-    return FMU_DIR
 
 
 def _instance(fmu_dir, model, params):

@@ -22,21 +22,6 @@ NEEDED = ["SpacecraftMRPFeedback", "SpacecraftQuaternionSMC", "SpacecraftSMC", "
           "AttitudeSensor"]
 
 
-@pytest.fixture(scope="module")
-def fmu_dir():
-    import shutil
-    import subprocess
-    import sys
-
-    missing = [m for m in NEEDED if not os.path.exists(os.path.join(FMU_DIR, m + ".fmu"))]
-    if missing:
-        if shutil.which(os.environ.get("CC", "cc").split()[0]) is None:
-            pytest.skip("no C compiler to build the FMUs")
-        subprocess.run([sys.executable, os.path.join(ROOT, "fmu_src", "build.py"), "--out", FMU_DIR, "-q",
-                        "--model", *missing], check=True)
-    return FMU_DIR
-
-
 OFF = ["plant.tau_dist_amp=[0.0, 0.0, 0.0]", "plant.orbit_rate=0.0", "plant.friction_coulomb=[0.0, 0.0, 0.0]",
        "plant.friction_viscous=[0.0, 0.0, 0.0]", "plant.attitude_noise=0.0", "plant.rate_noise=0.0"]
 D = np.array([2e-3, -1e-3, 1.5e-3])  # N m, constant body torque

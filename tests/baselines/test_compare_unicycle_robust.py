@@ -25,21 +25,6 @@ TAU_MAX = 0.5  # N m per wheel; the paper's start commands up to ~0.75 N m (geom
 ROBUST = [f"plant.tau_max={TAU_MAX}", "plant.pose_noise=1e-4", "plant.heading_noise=1e-3", "plant.noise_seed=11"]
 
 
-@pytest.fixture(scope="module")
-def fmu_dir():
-    import shutil
-    import subprocess
-    import sys
-
-    missing = [m for m in NEEDED if not os.path.exists(os.path.join(FMU_DIR, m + ".fmu"))]
-    if missing:
-        if shutil.which(os.environ.get("CC", "cc").split()[0]) is None:
-            pytest.skip("no C compiler to build the FMUs")
-        subprocess.run([sys.executable, os.path.join(ROOT, "fmu_src", "build.py"), "--out", FMU_DIR, "-q",
-                        "--model", *missing], check=True)
-    return FMU_DIR
-
-
 def mbar(mu, J_R, J_sigma, rho, d):
     """𝕄̄ = J_σ I + μ a₁a₁ᵀ + J_R a₃a₃ᵀ, a₁ = −ρ/2 (1, 1), a₃ = ρ/(2d) (−1, 1) (the columns of 𝔸ᵀ)."""
     a1 = -0.5 * rho * np.array([1.0, 1.0])

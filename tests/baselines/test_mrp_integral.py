@@ -12,9 +12,6 @@ a constant body torque d (derived below), not from the program:
 """
 import math
 import os
-import shutil
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -33,7 +30,7 @@ from geosmc.systems.spacecraft import SpacecraftEnvironment
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 FMU_DIR = os.path.join(ROOT, "build", "fmus")
-MODELS = ["SpacecraftMRPFeedback", "Spacecraft3RW", "AttitudeReference"]
+NEEDED = MODELS = ["SpacecraftMRPFeedback", "Spacecraft3RW", "AttitudeReference"]
 REST = Reference(np.eye(3), np.zeros(3), np.zeros(3))
 
 # a small, fast test spacecraft (rates α = 0.2, β = 0.4 1/s; integral pole α/4 = 0.05 1/s)
@@ -41,17 +38,6 @@ J_TEST = np.diag([10.0, 12.0, 8.0])
 D_TEST = np.array([2e-3, -1e-3, 5e-4])  # N m, constant body torque
 ROT0 = np.array([0.02, -0.01, 0.015])    # rad
 H = 0.1
-
-
-@pytest.fixture(scope="module")
-def fmu_dir():
-    missing = [m for m in MODELS for sub in ("", "fmi3") if not os.path.exists(os.path.join(FMU_DIR, sub, m + ".fmu"))]
-    if missing:
-        if shutil.which(os.environ.get("CC", "cc").split()[0]) is None:
-            pytest.skip("no C compiler to build the FMUs")
-        subprocess.run([sys.executable, os.path.join(ROOT, "fmu_src", "build.py"), "--out", FMU_DIR, "-q",
-                        "--model", *MODELS], check=True)
-    return FMU_DIR
 
 
 def rz(a):
