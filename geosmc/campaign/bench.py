@@ -1,5 +1,5 @@
-"""Campaign throughput for `make bench`: the same runs in a plain loop in this process and as a Dask campaign on
-LocalClusters of 1 and 2 worker processes (one thread each; workers warmed up first so that every run is on reused
+"""Campaign throughput for `make bench`: the same runs in a plain loop in one process and as a Dask campaign
+on LocalClusters of 1 and 2 worker processes, in interleaved rounds (``campaign_bench``) (one thread each; workers warmed up first so that every run is on reused
 FMUs, as in a long campaign). Reported, not asserted: runs/min/core, speed-up 1 → 2 workers, Dask overhead
 (campaign on 1 worker / plain loop − 1, including the Parquet writes) and the cost of an empty Dask task; and what
 explains them: CPU per run in the plain loop's thread and in the workers' task threads (the same clock), the worker
@@ -62,81 +62,114 @@ def empty_task_ms(client, n=400) -> float:
     return (time.perf_counter() - t0) / n * 1e3
 
 
-def campaign_bench(fmu_dir, quick: bool = False) -> dict:
-    from ..spec import load_spec
-    from .engine import default_batch_size, run_campaign
+ROUNDS = 3  # interleaved rounds (plain loop, 1 worker, 2 workers); the figures are their medians
+
+
+def _plain_loop(spec_data: dict, runs: int, fmu_dir: str) -> tuple:
+    """The runs in a plain loop in this process, FMUs loaded first; the same clocks as a worker's task
+    (engine._task): wall, this thread's CPU and page faults."""
     from .running import run_batch
 
+    run_batch(spec_data, 99, range(2), fmu_dir)  # FMUs loaded before timing
+    t0, c0, f0 = time.perf_counter(), time.thread_time(), _thread_faults()
+    run_batch(spec_data, 0, range(runs), fmu_dir)
+    return time.perf_counter() - t0, time.thread_time() - c0, _thread_faults() - f0
+
+
+def _median(xs):
+    xs = sorted(xs)
+    n = len(xs)
+    return xs[n // 2] if n % 2 else 0.5 * (xs[n // 2 - 1] + xs[n // 2])
+
+
+def campaign_bench(fmu_dir, quick: bool = False, rounds: int | None = None) -> dict:
+    """``rounds`` interleaved rounds (default ROUNDS, 1 with ``quick``), each: every case's plain loop in this
+    process while no cluster is alive (a cluster's scheduler and nannies would share the loop's GIL and cores),
+    then the campaigns on a fresh 1-worker and a fresh 2-worker cluster, closed at the end of the round. The
+    machine's speed drifts and one process's speed is a draw (±8 % measured between processes running the same
+    runs): the ratios are taken within a round and reported as their median and range."""
+    from ..spec import load_spec
+    from .engine import default_batch_size, run_campaign
+
+    rounds = rounds or (1 if quick else ROUNDS)
     tmp = tempfile.mkdtemp(prefix="geosmc-campaign-bench-")
-    out = {"cases": {}, "targets": TARGETS, "cores": os.cpu_count(),
+    out = {"cases": {}, "targets": TARGETS, "cores": os.cpu_count(), "rounds": rounds,
            "load_average_at_start": list(os.getloadavg())}
-    cases, plain = {}, {}
+    cases = {}
     for name, (builtin, over, runs) in CASES.items():
         cases[name] = (builtin, over, max(8, runs // 8) if quick else runs, load_spec(builtin, over))
-    # the plain loops first: in this process before any Dask thread exists (a cluster's scheduler and nannies
-    # would share this process's GIL and cores with the loop)
-    for name, (builtin, over, runs, spec) in cases.items():
-        run_batch(spec.data, 99, range(2), str(fmu_dir))  # FMUs loaded before timing
-        # the same clocks as a worker's task (_task): wall, and this thread's CPU and page faults
-        t0, c0, f0 = time.perf_counter(), time.thread_time(), _thread_faults()
-        run_batch(spec.data, 0, range(runs), str(fmu_dir))
-        plain[name] = (time.perf_counter() - t0, time.thread_time() - c0, _thread_faults() - f0)
-    clients = {}
+    keys = ("plain", "walls", "busy", "cpu", "faults", "driver_cpu", "worker_cpu")
+    m = {name: {k: [] for k in keys} for name in cases}
+    empty = {1: [], 2: []}
     try:
-        for n in (1, 2):
-            clients[n] = _cluster(n)
-        out["empty_dask_task_ms"] = {n: empty_task_ms(clients[n][0]) for n in (1, 2)}
-        for name, (builtin, over, runs, spec) in cases.items():
-            plain_wall, plain_cpu, plain_faults = plain[name]
-            walls, busy, cpu, faults, driver_cpu, worker_cpu = {}, {}, {}, {}, {}, {}
+        for r in range(rounds):
+            for name, (builtin, over, runs, spec) in cases.items():  # no cluster alive (each round closes its own)
+                m[name]["plain"].append(_plain_loop(spec.data, runs, str(fmu_dir)))
+            per_n = {name: {k: {} for k in keys[1:]} for name in cases}
             for n in (1, 2):
-                client = clients[n][0]
-                _warm(client, spec, fmu_dir, n, tmp)
-                bs = default_batch_size(runs, 2)
-                d = os.path.join(tmp, f"{name}-{n}")
-                w0 = _workers_cpu(client)
-                t0, c0 = time.perf_counter(), _process_cpu()
-                run_campaign(spec, runs, d, seed=0, batch_size=bs, fmu_dir=fmu_dir, progress=False,
-                             client=client, log=None)
-                walls[n] = time.perf_counter() - t0
-                driver_cpu[n] = _process_cpu() - c0  # this process: driver, scheduler, nannies, Parquet writes
-                worker_cpu[n] = _workers_cpu(client) - w0
-                info = [json.loads(line) for line in open(os.path.join(d, "batches.jsonl"))]
-                busy[n] = sum(i["wall_s"] for i in info)
-                cpu[n] = sum(i["cpu_s"] for i in info)
-                faults[n] = sum(i.get("minflt", 0) for i in info)
-            out["cases"][name] = {
-                "spec": f"{builtin} " + " ".join(f"--set {o}" for o in over), "runs": runs,
-                "batch_size": default_batch_size(runs, 2),
-                "plain_loop_s": plain_wall, "plain_loop_ms_per_run": plain_wall / runs * 1e3,
-                "plain_loop_runs_per_min_per_core": runs / plain_wall * 60.0,
-                "dask_1_worker_s": walls[1], "dask_2_workers_s": walls[2],
-                "dask_2_workers_runs_per_min_per_core": runs / walls[2] * 60.0 / 2,
-                "speedup_1_to_2": walls[1] / walls[2],
-                "dask_overhead_vs_plain_loop": walls[1] / plain_wall - 1.0,
-                # the campaign's wall time against its workers' busy time (task wall summed / workers): the part
-                # of the overhead that is Dask and the driver, not CPU contention on a shared machine
-                "worker_ms_per_run": {n: busy[n] / runs * 1e3 for n in (1, 2)},
-                "scheduling_overhead": {n: walls[n] / (busy[n] / n) - 1.0 for n in (1, 2)},
-                # CPU time (less sensitive to other processes on a shared machine): ms per run in the plain loop's
-                # thread and in the workers' task threads; the worker processes' CPU in all their threads (event
-                # loop, Dask's monitors); this process's (driver, scheduler, nannies, Parquet); and the campaign's
-                # CPU (worker processes + this process) over the loop's
-                "plain_loop_cpu_ms_per_run": plain_cpu / runs * 1e3,
-                "worker_cpu_ms_per_run": {n: cpu[n] / runs * 1e3 for n in (1, 2)},
-                "worker_process_cpu_ms_per_run": {n: worker_cpu[n] / runs * 1e3 for n in (1, 2)},
-                "driver_cpu_ms_per_run": {n: driver_cpu[n] / runs * 1e3 for n in (1, 2)},
-                "cpu_runs_per_min_per_core": runs / cpu[2] * 60.0,
-                "dask_cpu_overhead_vs_plain_loop": {n: (worker_cpu[n] + driver_cpu[n]) / plain_cpu - 1.0
-                                                    for n in (1, 2)},
-                # minor page faults per run in the plain loop's thread and in the task threads
-                "page_faults_per_run": {"plain": plain_faults / runs, **{n: faults[n] / runs for n in (1, 2)}},
-            }
+                client, cluster = _cluster(n)
+                try:
+                    empty[n].append(empty_task_ms(client))
+                    for name, (builtin, over, runs, spec) in cases.items():
+                        _warm(client, spec, fmu_dir, n, os.path.join(tmp, f"r{r}"))
+                        d = os.path.join(tmp, f"r{r}-{name}-{n}")
+                        w0 = _workers_cpu(client)
+                        t0, c0 = time.perf_counter(), _process_cpu()
+                        run_campaign(spec, runs, d, seed=0, batch_size=default_batch_size(runs, 2),
+                                     fmu_dir=fmu_dir, progress=False, client=client, log=None)
+                        q = per_n[name]
+                        q["walls"][n] = time.perf_counter() - t0
+                        q["driver_cpu"][n] = _process_cpu() - c0  # this process: driver, scheduler, nannies
+                        q["worker_cpu"][n] = _workers_cpu(client) - w0
+                        info = [json.loads(line) for line in open(os.path.join(d, "batches.jsonl"))]
+                        q["busy"][n] = sum(i["wall_s"] for i in info)
+                        q["cpu"][n] = sum(i["cpu_s"] for i in info)
+                        q["faults"][n] = sum(i.get("minflt", 0) for i in info)
+                finally:
+                    client.close()
+                    cluster.close()
+            for name in cases:
+                for k in keys[1:]:
+                    m[name][k].append(per_n[name][k])
     finally:
-        for cl, c in clients.values():
-            cl.close()
-            c.close()
         shutil.rmtree(tmp, ignore_errors=True)
+    out["empty_dask_task_ms"] = {n: _median(empty[n]) for n in (1, 2)}
+    for name, (builtin, over, runs, spec) in cases.items():
+        q = m[name]
+        overhead = [w[1] / p[0] - 1.0 for w, p in zip(q["walls"], q["plain"])]
+        speedup = [w[1] / w[2] for w in q["walls"]]
+        med = {k: {n: _median([x[n] for x in q[k]]) for n in (1, 2)} for k in keys[1:]}
+        plain_wall = _median([p[0] for p in q["plain"]])
+        plain_cpu = _median([p[1] for p in q["plain"]])
+        plain_faults = _median([p[2] for p in q["plain"]])
+        out["cases"][name] = {
+            "spec": f"{builtin} " + " ".join(f"--set {o}" for o in over), "runs": runs,
+            "batch_size": default_batch_size(runs, 2),
+            "plain_loop_s": plain_wall, "plain_loop_ms_per_run": plain_wall / runs * 1e3,
+            "plain_loop_runs_per_min_per_core": runs / plain_wall * 60.0,
+            "dask_1_worker_s": med["walls"][1], "dask_2_workers_s": med["walls"][2],
+            "dask_2_workers_runs_per_min_per_core": runs / med["walls"][2] * 60.0 / 2,
+            # within-round ratios: their median (the figure) and every round's value
+            "speedup_1_to_2": _median(speedup), "speedup_1_to_2_rounds": speedup,
+            "dask_overhead_vs_plain_loop": _median(overhead), "dask_overhead_rounds": overhead,
+            # the campaign's wall time against its workers' busy time (task wall summed / workers): the part
+            # of the overhead that is Dask and the driver, not CPU contention on a shared machine
+            "worker_ms_per_run": {n: med["busy"][n] / runs * 1e3 for n in (1, 2)},
+            "scheduling_overhead": {n: _median([w[n] / (b[n] / n) - 1.0 for w, b in zip(q["walls"], q["busy"])])
+                                    for n in (1, 2)},
+            # CPU time: ms per run in the plain loop's thread and in the workers' task threads; the worker
+            # processes' CPU in all their threads (event loop, Dask's monitors); this process's (driver,
+            # scheduler, nannies, Parquet); and the campaign's CPU (worker processes + this process) over the loop's
+            "plain_loop_cpu_ms_per_run": plain_cpu / runs * 1e3,
+            "worker_cpu_ms_per_run": {n: med["cpu"][n] / runs * 1e3 for n in (1, 2)},
+            "worker_process_cpu_ms_per_run": {n: med["worker_cpu"][n] / runs * 1e3 for n in (1, 2)},
+            "driver_cpu_ms_per_run": {n: med["driver_cpu"][n] / runs * 1e3 for n in (1, 2)},
+            "cpu_runs_per_min_per_core": runs / med["cpu"][2] * 60.0,
+            "dask_cpu_overhead_vs_plain_loop": {n: (med["worker_cpu"][n] + med["driver_cpu"][n]) / plain_cpu - 1.0
+                                                for n in (1, 2)},
+            # minor page faults per run in the plain loop's thread and in the task threads
+            "page_faults_per_run": {"plain": plain_faults / runs, **{n: med["faults"][n] / runs for n in (1, 2)}},
+        }
     out["load_average_at_end"] = list(os.getloadavg())
     out["targets_met"] = {name: {"dask_overhead": c["dask_overhead_vs_plain_loop"] < TARGETS["dask_overhead_max"],
                                  "speedup_1_to_2": c["speedup_1_to_2"] >= TARGETS["speedup_1_to_2_min"]}
@@ -146,7 +179,8 @@ def campaign_bench(fmu_dir, quick: bool = False) -> dict:
 
 def format_campaign_bench(r: dict) -> str:
     lines = [f"  campaigns on Dask (LocalCluster, 1 thread per worker process; {r['cores']} cores, load average "
-             f"{r['load_average_at_start'][0]:.1f} at start, {r['load_average_at_end'][0]:.1f} at end)",
+             f"{r['load_average_at_start'][0]:.1f} at start, {r['load_average_at_end'][0]:.1f} at end; medians of "
+             f"{r.get('rounds', 1)} interleaved round(s), [min, max] over the rounds)",
              f"    empty Dask task: {r['empty_dask_task_ms'][1]:.2f} ms (1 worker), "
              f"{r['empty_dask_task_ms'][2]:.2f} ms (2 workers)"]
     for name, c in r["cases"].items():
@@ -154,8 +188,9 @@ def format_campaign_bench(r: dict) -> str:
             f"    {name:<16} {c['runs']} runs, batches of {c['batch_size']}: plain loop "
             f"{c['plain_loop_ms_per_run']:.1f} ms/run = {c['plain_loop_runs_per_min_per_core']:.0f} runs/min/core; "
             f"Dask 2 workers {c['dask_2_workers_runs_per_min_per_core']:.0f} runs/min/core; speed-up 1→2 "
-            f"{c['speedup_1_to_2']:.2f} (target ≥ {r['targets']['speedup_1_to_2_min']}); Dask overhead "
-            f"{c['dask_overhead_vs_plain_loop']:+.1%} (target < {r['targets']['dask_overhead_max']:.0%})")
+            f"{c['speedup_1_to_2']:.2f}{_span(c.get('speedup_1_to_2_rounds'), '.2f')} (target ≥ "
+            f"{r['targets']['speedup_1_to_2_min']}); Dask overhead {c['dask_overhead_vs_plain_loop']:+.1%}"
+            f"{_span(c.get('dask_overhead_rounds'), '+.1%')} (target < {r['targets']['dask_overhead_max']:.0%})")
         lines.append(
             f"    {'':<16} worker-side {c['worker_ms_per_run'][1]:.1f} / {c['worker_ms_per_run'][2]:.1f} ms/run "
             f"(1 / 2 workers); campaign wall over worker busy time − 1 (Dask + driver): "
@@ -171,3 +206,7 @@ def format_campaign_bench(r: dict) -> str:
         lines.append(f"    {'':<16} page faults per run: plain loop {pf['plain']:.0f}, workers {pf[1]:.0f} / "
                      f"{pf[2]:.0f}")
     return "\n".join(lines)
+
+
+def _span(xs, fmt) -> str:
+    return f" [{min(xs):{fmt}}, {max(xs):{fmt}}]" if xs and len(xs) > 1 else ""
