@@ -109,7 +109,6 @@ def campaign_bench(fmu_dir, quick: bool = False, rounds: int | None = None) -> d
             for n in (1, 2):
                 client, cluster = _cluster(n)
                 try:
-                    empty[n].append(empty_task_ms(client))
                     for name, (builtin, over, runs, spec) in cases.items():
                         _warm(client, spec, fmu_dir, n, os.path.join(tmp, f"r{r}"))
                         d = os.path.join(tmp, f"r{r}-{name}-{n}")
@@ -125,6 +124,9 @@ def campaign_bench(fmu_dir, quick: bool = False, rounds: int | None = None) -> d
                         q["busy"][n] = sum(i["wall_s"] for i in info)
                         q["cpu"][n] = sum(i["cpu_s"] for i in info)
                         q["faults"][n] = sum(i.get("minflt", 0) for i in info)
+                    # after the campaigns: the probe's 400 tasks leave the worker slower for a while (measured: a
+                    # 300 s spacecraft run 5.34 → 6.07 ms of task CPU right after it)
+                    empty[n].append(empty_task_ms(client))
                 finally:
                     client.close()
                     cluster.close()
