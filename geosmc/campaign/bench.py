@@ -124,8 +124,8 @@ def campaign_bench(fmu_dir, quick: bool = False, rounds: int | None = None) -> d
                         q["busy"][n] = sum(i["wall_s"] for i in info)
                         q["cpu"][n] = sum(i["cpu_s"] for i in info)
                         q["faults"][n] = sum(i.get("minflt", 0) for i in info)
-                    # after the campaigns: the probe's 400 tasks leave the worker slower for a while (measured: a
-                    # 300 s spacecraft run 5.34 → 6.07 ms of task CPU right after it)
+                    # after the campaigns, as a precaution: one comparison showed a worker slower right after the
+                    # probe's 400 tasks (5.34 → 6.07 ms per 300 s spacecraft run), a repeat did not resolve it
                     empty[n].append(empty_task_ms(client))
                 finally:
                     client.close()
