@@ -22,6 +22,20 @@ import numpy as np
 from ..validation import finite_array
 
 
+class MatchedRates:
+    """The simulator's record names of a baseline's gains: ``lambda_`` and ``k_s`` are the local decay rates
+    ``rates = (alpha, beta)`` (1/s) the gain-matching rule placed (geosmc.baselines.gains); a unicycle baseline's
+    ``k_s`` is its inner loop's own gain (``k_s_inner``)."""
+
+    @property
+    def lambda_(self):
+        return self.rates[0]
+
+    @property
+    def k_s(self):
+        return getattr(self, "k_s_inner", self.rates[1])
+
+
 def check_inputs(g, r, rdot, p, ref):
     for name, v in (("g", g), ("r", r), ("rdot", rdot), ("p", p), ("g_d", ref.g_d), ("xi_d", ref.xi_d),
                     ("xi_d_dot", ref.xi_d_dot)):

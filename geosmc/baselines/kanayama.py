@@ -14,11 +14,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..validation import nonnegative, positive
-from ._common import UnicycleBackstepping
+from ._common import MatchedRates, UnicycleBackstepping
 
 
 @dataclass(frozen=True)
-class KanayamaGains:
+class KanayamaGains(MatchedRates):
     """K_x (1/s), K_y (1/m²), K_θ (1/m), k_s (1/s, inner loop), c_V (N/m, weight of V in the backstepping term),
     tau_max (N m, 0 = off). ``rates`` = (α, β) placed by the gain-matching rule."""
 
@@ -35,14 +35,6 @@ class KanayamaGains:
             object.__setattr__(self, n, positive(n, getattr(self, n)))
         object.__setattr__(self, "c_V", nonnegative("c_V", self.c_V))
         object.__setattr__(self, "tau_max", nonnegative("tau_max", self.tau_max))
-
-    @property
-    def lambda_(self):
-        return self.rates[0]
-
-    @property
-    def k_s(self):
-        return self.k_s_inner
 
     def as_dict(self) -> dict:
         return {"K_x": self.K_x, "K_y": self.K_y, "K_theta": self.K_theta, "k_s": self.k_s_inner, "c_V": self.c_V,

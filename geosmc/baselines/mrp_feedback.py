@@ -32,7 +32,7 @@ import numpy as np
 
 from ..lie import SO3
 from ..validation import finite_array, nonnegative, positive
-from ._common import body_to_wheel_torque, check_inputs, clip, make_diag, spacecraft_rates
+from ._common import MatchedRates, check_inputs, clip, make_diag, spacecraft_rates
 
 
 def mrp_from_quaternion(q) -> np.ndarray:
@@ -60,7 +60,7 @@ def mrp_to_rotation(sigma) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class MRPFeedbackGains:
+class MRPFeedbackGains(MatchedRates):
     """K (N m, scalar attitude gain), P ((3, 3) N m s, SPD rate gain), K_I ((3, 3) 1/s, symmetric positive
     semidefinite, integral gain; a scalar or 3-vector is the diagonal; 0 = off), tau_max (N m, 0 = no saturation),
     integral_limit (N m s, ≥ 0: bound on each element of K∫σ dt; 0 = no limit). ``rates`` (alpha, beta) in 1/s: the
@@ -91,14 +91,6 @@ class MRPFeedbackGains:
         object.__setattr__(self, "K_I", KI)
         object.__setattr__(self, "tau_max", nonnegative("tau_max", self.tau_max))
         object.__setattr__(self, "integral_limit", nonnegative("integral_limit", self.integral_limit))
-
-    @property
-    def lambda_(self):
-        return self.rates[0]
-
-    @property
-    def k_s(self):
-        return self.rates[1]
 
     def as_dict(self) -> dict:
         d = {"K": self.K, "P": self.P.tolist(), "K_I": self.K_I.tolist(), "tau_max": self.tau_max,

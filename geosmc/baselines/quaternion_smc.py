@@ -20,11 +20,11 @@ import numpy as np
 
 from ..lie import SO3
 from ..validation import nonnegative, positive
-from ._common import check_inputs, clip, make_diag, spacecraft_rates
+from ._common import MatchedRates, check_inputs, clip, make_diag, spacecraft_rates
 
 
 @dataclass(frozen=True)
-class QuaternionSMCGains:
+class QuaternionSMCGains(MatchedRates):
     """k (1/s, surface slope), G (rad/s², reaching gain), epsilon (rad/s, boundary-layer width), tau_max (N m)."""
 
     k: float
@@ -38,14 +38,6 @@ class QuaternionSMCGains:
         object.__setattr__(self, "G", positive("G", self.G))
         object.__setattr__(self, "epsilon", positive("epsilon", self.epsilon))
         object.__setattr__(self, "tau_max", nonnegative("tau_max", self.tau_max))
-
-    @property
-    def lambda_(self):
-        return self.rates[0]
-
-    @property
-    def k_s(self):
-        return self.rates[1]
 
     def as_dict(self) -> dict:
         return {"k": self.k, "G": self.G, "epsilon": self.epsilon, "tau_max": self.tau_max,

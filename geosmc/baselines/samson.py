@@ -18,11 +18,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..validation import nonnegative, positive
-from ._common import UnicycleBackstepping
+from ._common import MatchedRates, UnicycleBackstepping
 
 
 @dataclass(frozen=True)
-class SamsonGains:
+class SamsonGains(MatchedRates):
     """zeta (–, damping), b (1/m², k₂), k_s (1/s, inner loop), c_V (N/m, weight of V/b in W), tau_max (N m)."""
 
     zeta: float
@@ -37,14 +37,6 @@ class SamsonGains:
             object.__setattr__(self, n, positive(n, getattr(self, n)))
         object.__setattr__(self, "c_V", nonnegative("c_V", self.c_V))
         object.__setattr__(self, "tau_max", nonnegative("tau_max", self.tau_max))
-
-    @property
-    def lambda_(self):
-        return self.rates[0]
-
-    @property
-    def k_s(self):
-        return self.k_s_inner
 
     def as_dict(self) -> dict:
         return {"zeta": self.zeta, "b": self.b, "k_s": self.k_s_inner, "c_V": self.c_V, "tau_max": self.tau_max,
