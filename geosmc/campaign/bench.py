@@ -62,18 +62,71 @@ def empty_task_ms(client, n=400) -> float:
     return (time.perf_counter() - t0) / n * 1e3
 
 
-ROUNDS = 3  # interleaved rounds (plain loop, 1 worker, 2 workers); the figures are their medians
+ROUNDS = 8  # rounds of (plain loop, 1 worker, 2 workers): each CPU and each order in 2 of them
 
 
-def _plain_loop(spec_data: dict, runs: int, fmu_dir: str) -> tuple:
-    """The runs in a plain loop in this process, FMUs loaded first; the same clocks as a worker's task
-    (engine._task): wall, this thread's CPU and page faults."""
+def _plain_server(conn, fmu_dir: str) -> None:
+    """The plain loop's process: runs ``run_batch`` on request, timed with the clocks of a worker's task
+    (engine._task): wall, this thread's CPU and page faults. FMUs loaded (2 untimed runs) before a spec's first
+    timed loop."""
     from .running import run_batch
 
-    run_batch(spec_data, 99, range(2), fmu_dir)  # FMUs loaded before timing
-    t0, c0, f0 = time.perf_counter(), time.thread_time(), _thread_faults()
-    run_batch(spec_data, 0, range(runs), fmu_dir)
-    return time.perf_counter() - t0, time.thread_time() - c0, _thread_faults() - f0
+    warm = set()
+    while True:
+        msg = conn.recv()
+        if msg is None:
+            return
+        spec_data, runs = msg
+        key = repr(spec_data)
+        if key not in warm:
+            run_batch(spec_data, 99, range(2), fmu_dir)
+            warm.add(key)
+        t0, c0, f0 = time.perf_counter(), time.thread_time(), _thread_faults()
+        run_batch(spec_data, 0, range(runs), fmu_dir)
+        conn.send((time.perf_counter() - t0, time.thread_time() - c0, _thread_faults() - f0))
+
+
+class _PlainLoop:
+    """A separate process (spawned, like Dask's workers) that runs the campaign's runs in a plain loop: no Dask
+    in it, and no scheduler or nanny thread sharing its GIL."""
+
+    def __init__(self, fmu_dir: str):
+        import multiprocessing as mp
+
+        ctx = mp.get_context("spawn")
+        self.conn, child = ctx.Pipe()
+        self.proc = ctx.Process(target=_plain_server, args=(child, fmu_dir), daemon=True)
+        self.proc.start()
+
+    def run(self, spec_data: dict, runs: int) -> tuple:
+        self.conn.send((spec_data, runs))
+        return self.conn.recv()
+
+    def close(self) -> None:
+        try:
+            self.conn.send(None)
+        except OSError:
+            pass
+        self.proc.join(10)
+        if self.proc.is_alive():
+            self.proc.kill()
+
+
+def _pin(pid: int, cpus) -> None:
+    """Every thread of process ``pid`` on the CPUs ``cpus`` (Linux; threads created later inherit it)."""
+    for tid in os.listdir(f"/proc/{pid}/task"):
+        try:
+            os.sched_setaffinity(int(tid), set(cpus))
+        except (ProcessLookupError, PermissionError):  # a thread that ended meanwhile
+            pass
+
+
+def _cpus() -> list:
+    """The CPUs the bench can pin to (empty where affinity cannot be set, or fewer than 2)."""
+    if not (hasattr(os, "sched_setaffinity") and os.path.isdir("/proc/self/task")):
+        return []
+    cpus = sorted(os.sched_getaffinity(0))
+    return cpus if len(cpus) >= 2 else []
 
 
 def _median(xs):
@@ -82,18 +135,33 @@ def _median(xs):
     return xs[n // 2] if n % 2 else 0.5 * (xs[n // 2 - 1] + xs[n // 2])
 
 
+def median_confidence(rounds: int) -> float:
+    """Confidence that [min, max] of ``rounds`` independent ratios holds their median (distribution-free: every
+    ratio falls on one side of it with probability 2 · 2⁻ⁿ)."""
+    return 1.0 - 2.0 ** (1 - rounds) if rounds > 1 else 0.0
+
+
 def campaign_bench(fmu_dir, quick: bool = False, rounds: int | None = None) -> dict:
-    """``rounds`` interleaved rounds (default ROUNDS, 1 with ``quick``), each: every case's plain loop in this
-    process while no cluster is alive (a cluster's scheduler and nannies would share the loop's GIL and cores),
-    then the campaigns on a fresh 1-worker and a fresh 2-worker cluster, closed at the end of the round. The
-    machine's speed drifts and one process's speed is a draw (±8 % measured between processes running the same
-    runs): the ratios are taken within a round and reported as their median and range."""
+    """``rounds`` rounds (default ROUNDS, 1 with ``quick``), each timing every case three ways, one after the
+    other: the runs in a plain loop in a process of their own (:class:`_PlainLoop`), and the same runs as a
+    campaign on a 1-worker and on a 2-worker cluster. All three stay alive for the whole bench (warmed up: FMUs
+    loaded, modules imported); the idle ones wait on a socket or a pipe.
+
+    This machine's speed drifts by up to 2× over seconds, and not on both CPUs alike (two processes running the
+    same 300 s spacecraft runs at the same time, one per CPU: 5.8–7.1 ms per run on one, 5.8–10.9 on the other).
+    So, where CPU affinity can be set (Linux, ≥ 2 CPUs): in each round the plain loop's process and the 1-worker
+    cluster's worker run on the same CPU, this process (driver, schedulers, nannies) on the other, the CPU
+    alternating from round to round; the 2-worker cluster has one worker per CPU. The order is reversed every
+    second round pair (plain, 1, 2 then 2, 1, plain), so that a drift favours neither side. The ratios are taken
+    within a round, between measurements seconds apart on the same CPU, and reported as their median and [min,
+    max] (a distribution-free confidence interval for the median: :func:`median_confidence`)."""
     from ..spec import load_spec
     from .engine import default_batch_size, run_campaign
 
     rounds = rounds or (1 if quick else ROUNDS)
     tmp = tempfile.mkdtemp(prefix="geosmc-campaign-bench-")
     out = {"cases": {}, "targets": TARGETS, "cores": os.cpu_count(), "rounds": rounds,
+           "median_interval_confidence": median_confidence(rounds),
            "load_average_at_start": list(os.getloadavg())}
     cases = {}
     for name, (builtin, over, runs) in CASES.items():
@@ -101,39 +169,59 @@ def campaign_bench(fmu_dir, quick: bool = False, rounds: int | None = None) -> d
     keys = ("plain", "walls", "busy", "cpu", "faults", "driver_cpu", "worker_cpu")
     m = {name: {k: [] for k in keys} for name in cases}
     empty = {1: [], 2: []}
+    plain = _PlainLoop(str(fmu_dir))
+    clusters, worker_pids = {}, {}
+    cpus = _cpus()
+    out["pinned_cpus"] = cpus
     try:
+        for n in (1, 2):
+            clusters[n] = _cluster(n)
+            for name, (builtin, over, runs, spec) in cases.items():
+                _warm(clusters[n][0], spec, fmu_dir, n, tmp)
+            worker_pids[n] = sorted(clusters[n][0].run(os.getpid).values())
         for r in range(rounds):
-            for name, (builtin, over, runs, spec) in cases.items():  # no cluster alive (each round closes its own)
-                m[name]["plain"].append(_plain_loop(spec.data, runs, str(fmu_dir)))
-            per_n = {name: {k: {} for k in keys[1:]} for name in cases}
-            for n in (1, 2):
-                client, cluster = _cluster(n)
-                try:
-                    for name, (builtin, over, runs, spec) in cases.items():
-                        _warm(client, spec, fmu_dir, n, os.path.join(tmp, f"r{r}"))
-                        d = os.path.join(tmp, f"r{r}-{name}-{n}")
-                        w0 = _workers_cpu(client)
-                        t0, c0 = time.perf_counter(), _process_cpu()
-                        run_campaign(spec, runs, d, seed=0, batch_size=default_batch_size(runs, 2),
-                                     fmu_dir=fmu_dir, progress=False, client=client, log=None)
-                        q = per_n[name]
-                        q["walls"][n] = time.perf_counter() - t0
-                        q["driver_cpu"][n] = _process_cpu() - c0  # this process: driver, scheduler, nannies
-                        q["worker_cpu"][n] = _workers_cpu(client) - w0
-                        info = [json.loads(line) for line in open(os.path.join(d, "batches.jsonl"))]
-                        q["busy"][n] = sum(i["wall_s"] for i in info)
-                        q["cpu"][n] = sum(i["cpu_s"] for i in info)
-                        q["faults"][n] = sum(i.get("minflt", 0) for i in info)
-                    # after the campaigns, as a precaution: one comparison showed a worker slower right after the
-                    # probe's 400 tasks (5.34 → 6.07 ms per 300 s spacecraft run), a repeat did not resolve it
-                    empty[n].append(empty_task_ms(client))
-                finally:
-                    client.close()
-                    cluster.close()
-            for name in cases:
+            order = ["plain", 1, 2] if (r // 2) % 2 == 0 else [2, 1, "plain"]
+            for name, (builtin, over, runs, spec) in cases.items():
+                per_n = {k: {} for k in keys[1:]}
+                for who in order:
+                    if cpus:  # plain loop and the 1-worker cluster's worker on one CPU, the driver on the other
+                        k, other = cpus[r % 2], cpus[(r + 1) % 2]
+                        _pin(plain.proc.pid, [k])
+                        _pin(worker_pids[1][0], [k])
+                        for i, pid in enumerate(worker_pids[2]):
+                            _pin(pid, [cpus[i % len(cpus)]])
+                        _pin(os.getpid(), cpus if who == 2 else [other])
+                    if who == "plain":
+                        m[name]["plain"].append(plain.run(spec.data, runs))
+                        continue
+                    client = clusters[who][0]
+                    d = os.path.join(tmp, f"r{r}-{name}-{who}")
+                    w0 = _workers_cpu(client)
+                    t0, c0 = time.perf_counter(), _process_cpu()
+                    run_campaign(spec, runs, d, seed=0, batch_size=default_batch_size(runs, 2),
+                                 fmu_dir=fmu_dir, progress=False, client=client, log=None)
+                    per_n["walls"][who] = time.perf_counter() - t0
+                    per_n["driver_cpu"][who] = _process_cpu() - c0  # this process: driver, schedulers, nannies
+                    per_n["worker_cpu"][who] = _workers_cpu(client) - w0
+                    info = [json.loads(line) for line in open(os.path.join(d, "batches.jsonl"))]
+                    per_n["busy"][who] = sum(i["wall_s"] for i in info)
+                    per_n["cpu"][who] = sum(i["cpu_s"] for i in info)
+                    per_n["faults"][who] = sum(i.get("minflt", 0) for i in info)
+                    shutil.rmtree(d, ignore_errors=True)
                 for k in keys[1:]:
-                    m[name][k].append(per_n[name][k])
+                    m[name][k].append(per_n[k])
+        # after every campaign: 400 tiny tasks per cluster (one comparison showed a worker slower right after
+        # them, 5.34 → 6.07 ms per 300 s spacecraft run; a repeat did not confirm it)
+        for n in (1, 2):
+            empty[n].append(empty_task_ms(clusters[n][0]))
     finally:
+        if cpus:
+            _pin(os.getpid(), cpus)
+        plain.close()
+        for n in sorted(clusters, reverse=True):  # last created first: each restores the log level it found
+            client, cluster = clusters[n]
+            client.close()
+            cluster.close()
         shutil.rmtree(tmp, ignore_errors=True)
     out["empty_dask_task_ms"] = {n: _median(empty[n]) for n in (1, 2)}
     for name, (builtin, over, runs, spec) in cases.items():
@@ -151,6 +239,9 @@ def campaign_bench(fmu_dir, quick: bool = False, rounds: int | None = None) -> d
             "plain_loop_runs_per_min_per_core": runs / plain_wall * 60.0,
             "dask_1_worker_s": med["walls"][1], "dask_2_workers_s": med["walls"][2],
             "dask_2_workers_runs_per_min_per_core": runs / med["walls"][2] * 60.0 / 2,
+            # every round's ms per run: the machine's drift, visible
+            "plain_loop_ms_per_run_rounds": [p[0] / runs * 1e3 for p in q["plain"]],
+            "dask_1_worker_ms_per_run_rounds": [w[1] / runs * 1e3 for w in q["walls"]],
             # within-round ratios: their median (the figure) and every round's value
             "speedup_1_to_2": _median(speedup), "speedup_1_to_2_rounds": speedup,
             "dask_overhead_vs_plain_loop": _median(overhead), "dask_overhead_rounds": overhead,
@@ -180,9 +271,11 @@ def campaign_bench(fmu_dir, quick: bool = False, rounds: int | None = None) -> d
 
 
 def format_campaign_bench(r: dict) -> str:
+    conf = r.get("median_interval_confidence", 0.0)
     lines = [f"  campaigns on Dask (LocalCluster, 1 thread per worker process; {r['cores']} cores, load average "
              f"{r['load_average_at_start'][0]:.1f} at start, {r['load_average_at_end'][0]:.1f} at end; medians of "
-             f"{r.get('rounds', 1)} interleaved round(s), [min, max] over the rounds)",
+             f"{r.get('rounds', 1)} round(s), [min, max] over the rounds"
+             + (f" = a {conf:.1%} confidence interval for the median)" if conf else ")"),
              f"    empty Dask task: {r['empty_dask_task_ms'][1]:.2f} ms (1 worker), "
              f"{r['empty_dask_task_ms'][2]:.2f} ms (2 workers)"]
     for name, c in r["cases"].items():
@@ -204,6 +297,10 @@ def format_campaign_bench(r: dict) -> str:
             f"{c['worker_process_cpu_ms_per_run'][1]:.1f} / {c['worker_process_cpu_ms_per_run'][2]:.1f} + driver "
             f"{c['driver_cpu_ms_per_run'][1]:.2f} / {c['driver_cpu_ms_per_run'][2]:.2f} ms/run) over the loop's − 1: "
             f"{c['dask_cpu_overhead_vs_plain_loop'][1]:+.1%} / {c['dask_cpu_overhead_vs_plain_loop'][2]:+.1%}")
+        if c.get("plain_loop_ms_per_run_rounds") and len(c["plain_loop_ms_per_run_rounds"]) > 1:
+            lines.append(f"    {'':<16} ms/run per round, plain loop / 1 worker: " + ", ".join(
+                f"{p:.2f}/{d:.2f}" for p, d in zip(c["plain_loop_ms_per_run_rounds"],
+                                                  c["dask_1_worker_ms_per_run_rounds"])))
         pf = c["page_faults_per_run"]
         lines.append(f"    {'':<16} page faults per run: plain loop {pf['plain']:.0f}, workers {pf[1]:.0f} / "
                      f"{pf[2]:.0f}")

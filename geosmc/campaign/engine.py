@@ -31,13 +31,16 @@ import time
 from .. import __version__
 from .storage import CampaignFolder, write_atomic
 
-DEFAULT_MAX_BATCH = 25
+DEFAULT_MAX_BATCH = 100
 
 
 def default_batch_size(samples: int, workers: int) -> int:
-    """Enough tasks to keep every worker busy to the end (≥ 4 per worker), at most DEFAULT_MAX_BATCH runs each
-    (25 runs of the built-in campaigns, 1800 s spacecraft ≈ 35 ms or 40 s unicycle ≈ 25 ms each, are ≈ 0.6–0.9 s
-    of work, against 2–4 ms of wall per Dask task: `geosmc bench --campaign-only`)."""
+    """Enough tasks to keep every worker busy to the end (≥ 4 per worker), at most DEFAULT_MAX_BATCH runs each.
+    A task costs ≈ 2.9 ms of a worker's time besides its runs (a warmed 1-worker LocalCluster, 960 runs of 300 s
+    spacecraft: campaign wall − the tasks' busy time = 137 ms in batches of 25, 77 ms in batches of 50, 52 ms in
+    batches of 100, of which ≈ 27 ms per campaign whatever the batches), i.e. 2.4 % of 25 such 5.6 ms runs and
+    0.5 % of 100; the cheapest runs of the built-in campaigns (300 s spacecraft, 20 s unicycle) are 5–15 ms, so
+    100 of them are 0.5–1.5 s of work, and an interrupted campaign loses at most that much per worker."""
     return max(1, min(DEFAULT_MAX_BATCH, math.ceil(samples / (4 * max(1, workers)))))
 
 
@@ -54,6 +57,14 @@ CLUSTER_CONFIG = {
     # the statistical profiler walks the task thread's stack every 10 ms (CPU taken from the other worker on a
     # machine with as many workers as cores); the dashboard's task stream and progress stay
     "distributed.worker.profile.enabled": False,
+    # periodic work of every Dask server (scheduler, nanny, worker) on its event loop, which takes the GIL from
+    # the task thread at each wake-up: the event-loop health check every 20 ms (a metric and a warning after 3 s
+    # unresponsive; kept, once a second), the dashboard's system monitor every 500 ms (psutil; now 5 s) and the
+    # memory monitor every 100 ms (the workers hold no data; now 1 s). Measured, an idle 1-worker LocalCluster:
+    # worker process 28.7 → 7.5 ms CPU per s, this process (scheduler, nanny, client) 57.5 → 17.5 ms per s.
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
 }
 
 
