@@ -103,6 +103,19 @@ def test_the_embedded_cluster_has_the_engines_settings(cluster):
     nannies = cluster.cluster.workers.values()
     assert nannies and all("MALLOC_TRIM_THRESHOLD_" not in n.pre_spawn_env for n in nannies)
     assert set(cluster.run(lambda: dask.config.get("distributed.worker.profile.enabled")).values()) == {False}
+    # the servers' periodic work at the engine's intervals, as the running scheduler, nannies and workers have it
+    # (PeriodicCallback periods in ms; Dask's defaults: tick 20, system monitor 500, memory monitor 100)
+    assert (CLUSTER_CONFIG["distributed.admin.tick.interval"], CLUSTER_CONFIG["distributed.admin.system-monitor.interval"],
+            CLUSTER_CONFIG["distributed.worker.memory.monitor-interval"]) == ("1s", "5s", "1s")
+
+    def periods(server):
+        return {k: server.periodic_callbacks[k].callback_time for k in ("tick", "monitor", "memory_monitor")
+                if k in server.periodic_callbacks}
+
+    assert cluster.run_on_scheduler(lambda dask_scheduler: periods(dask_scheduler)) == {"tick": 1000, "monitor": 5000}
+    want = {"tick": 1000, "monitor": 5000, "memory_monitor": 1000}
+    assert list(cluster.run(lambda dask_worker: periods(dask_worker)).values()) == [want] * len(nannies)
+    assert [periods(n)["memory_monitor"] for n in nannies] == [1000] * len(nannies)
 
 
 def _clean_rows(spec, fmu_dir):
