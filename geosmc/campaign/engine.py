@@ -186,12 +186,26 @@ def _indices(b: int, batch_size: int, samples: int) -> list:
     return list(range(b * batch_size, min(samples, (b + 1) * batch_size)))
 
 
-def _dashboard(client) -> str:
+def _dashboard(client, timeout: float = 2.0) -> str:
+    """The Dask dashboard's address, checked: a scheduler started with ``dask scheduler --no-dashboard`` still
+    announces an HTTP port (its /status page is then a 404), and a remote cluster's may not be reachable from here."""
+    import urllib.error
+    import urllib.request
+
     try:
         link = client.dashboard_link
     except Exception:
         link = None
-    return link or "(none: install bokeh for the Dask dashboard)"
+    if not link:
+        return "(none: install bokeh for the Dask dashboard)"
+    try:
+        with urllib.request.urlopen(link, timeout=timeout):
+            return link
+    except urllib.error.HTTPError as exc:
+        return f"(none: {link} answers HTTP {exc.code}; the scheduler serves no dashboard, e.g. --no-dashboard)"
+    except (urllib.error.URLError, OSError) as exc:
+        reason = getattr(exc, "reason", exc)
+        return f"{link} (not reachable from here: {reason}; forward its port to open it)"
 
 
 def _drive(client, spec_data, seed, samples, batch_size, todo, fmu_dir, folder, progress, skipped,

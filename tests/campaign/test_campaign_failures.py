@@ -201,3 +201,41 @@ def test_bench_campaign_only_bad_out_is_one_line(tmp_path, capsys):
     rc = cli.main(["bench", "--campaign-only", "--quick", "--out", str(tmp_path / "f" / "b")])
     err = capsys.readouterr().err
     assert rc == 2 and len(err.strip().splitlines()) == 1 and "--out: cannot create" in err, err
+
+
+def test_the_printed_dashboard_address_is_checked():
+    """A scheduler without a dashboard (``dask scheduler --no-dashboard`` still announces an HTTP port whose
+    /status is a 404) is said so, instead of printing a dead link; a served page is printed as is; an unreachable
+    one is printed with the reason."""
+    import http.server
+    import socket
+    import threading
+    from types import SimpleNamespace
+
+    from geosmc.campaign.engine import _dashboard
+
+    class Handler(http.server.BaseHTTPRequestHandler):
+        def do_GET(self):
+            self.send_response(200 if self.path == "/status" else 404)
+            self.end_headers()
+            self.wfile.write(b"ok")
+
+        def log_message(self, *a):
+            pass
+
+    server = http.server.HTTPServer(("127.0.0.1", 0), Handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        base = f"http://127.0.0.1:{server.server_port}"
+        assert _dashboard(SimpleNamespace(dashboard_link=base + "/status")) == base + "/status"
+        text = _dashboard(SimpleNamespace(dashboard_link=base + "/gone"))
+        assert text.startswith("(none: ") and "HTTP 404" in text and "no dashboard" in text, text
+    finally:
+        server.shutdown()
+        server.server_close()
+    with socket.socket() as s:  # a port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    text = _dashboard(SimpleNamespace(dashboard_link=f"http://127.0.0.1:{port}/status"))
+    assert text.startswith(f"http://127.0.0.1:{port}/status (not reachable from here: ") and "refused" in text, text
+    assert _dashboard(SimpleNamespace(dashboard_link="")).startswith("(none: install bokeh")
