@@ -69,8 +69,10 @@ def _plain_server(conn, fmu_dir: str) -> None:
     """The plain loop's process: runs ``run_batch`` on request, timed with the clocks of a worker's task
     (engine._task): wall, this thread's CPU and page faults. FMUs loaded (2 untimed runs) before a spec's first
     timed loop."""
+    from .malloc import tune_malloc
     from .running import run_batch
 
+    tune_malloc()  # the workers' malloc settings (engine._task does the same)
     warm = set()
     while True:
         msg = conn.recv()

@@ -82,8 +82,10 @@ def local_cluster(workers: int, **kw):
 
 def _task(spec_data, seed, indices, fmu_dir, controllers=None):
     from . import controllers as ctl
+    from .malloc import tune_malloc
     from .running import fmu_loads, run_batch
 
+    tuned = tune_malloc()  # once per worker process (geosmc.campaign.malloc)
     t0, c0, f0 = time.perf_counter(), time.thread_time(), _faults()
     if controllers:
         rows = ctl.run_batch(spec_data, seed, indices, fmu_dir, controllers)
@@ -91,7 +93,7 @@ def _task(spec_data, seed, indices, fmu_dir, controllers=None):
         rows = run_batch(spec_data, seed, indices, fmu_dir)
     return rows, {"wall_s": time.perf_counter() - t0, "cpu_s": time.thread_time() - c0, "minflt": _faults() - f0,
                   "runs": len(rows), "host": socket.gethostname(), "pid": os.getpid(),
-                  "fmu_loads": fmu_loads() + ctl.fmu_loads()}
+                  "fmu_loads": fmu_loads() + ctl.fmu_loads(), "malloc_tuned": tuned}
 
 
 def _faults() -> int:

@@ -170,6 +170,14 @@ def test_twenty_runs_reproducible_resumable_on_dask(tmp_path, clusters, fmu_dir)
     info = [json.loads(l) for l in (a / "batches.jsonl").read_text().splitlines()]
     assert len(info) == 5 and {i["fmu_loads"] for i in info} == {1}
     assert len({i["pid"] for i in info}) == 2
+    # the workers' malloc settings are on (geosmc.campaign.malloc), and a worker's batches after its first take no
+    # fresh pages (the first loads the FMUs)
+    from geosmc.campaign.malloc import glibc_version
+
+    assert {i["malloc_tuned"] for i in info} == {glibc_version() is not None}
+    if glibc_version():
+        later = [i for k, i in enumerate(info) if any(j["pid"] == i["pid"] for j in info[:k])]
+        assert later and all(i["minflt"] / i["runs"] < 5 for i in later), [(i["minflt"], i["runs"]) for i in info]
     # 1 worker, other batches: identical rows; and a plain loop in this process
     one = clusters(1)
     b = tmp_path / "b"
