@@ -190,8 +190,13 @@ def _indices(b: int, batch_size: int, samples: int) -> list:
 
 def _dashboard(client, timeout: float = 2.0) -> str:
     """The Dask dashboard's address, checked: a scheduler started with ``dask scheduler --no-dashboard`` still
-    announces an HTTP port (its /status page is then a 404), and a remote cluster's may not be reachable from here."""
+    announces an HTTP port (its /status page is then a 404), and a remote cluster's may not be reachable from here.
+    Checked against the HTTP server's route list (``/sitemap.json``), not by opening the page: a GET of /status
+    makes the scheduler build a dashboard session that keeps updating its plots (measured: the driver's CPU per
+    300 s spacecraft run 0.3 → 0.9 ms in the bench)."""
+    import json
     import urllib.error
+    import urllib.parse
     import urllib.request
 
     try:
@@ -200,14 +205,18 @@ def _dashboard(client, timeout: float = 2.0) -> str:
         link = None
     if not link:
         return "(none: install bokeh for the Dask dashboard)"
+    u = urllib.parse.urlsplit(link)
     try:
-        with urllib.request.urlopen(link, timeout=timeout):
-            return link
-    except urllib.error.HTTPError as exc:
-        return f"(none: {link} answers HTTP {exc.code}; the scheduler serves no dashboard, e.g. --no-dashboard)"
-    except (urllib.error.URLError, OSError) as exc:
+        with urllib.request.urlopen(f"{u.scheme}://{u.netloc}/sitemap.json", timeout=timeout) as r:
+            paths = json.loads(r.read().decode()).get("paths", [])
+    except urllib.error.HTTPError:
+        return link  # a server without the route list: the link unchecked
+    except (urllib.error.URLError, OSError, ValueError) as exc:
         reason = getattr(exc, "reason", exc)
         return f"{link} (not reachable from here: {reason}; forward its port to open it)"
+    if (u.path or "/") in paths:
+        return link
+    return f"(none: {link} is not served; the scheduler has no dashboard, e.g. --no-dashboard)"
 
 
 def _drive(client, spec_data, seed, samples, batch_size, todo, fmu_dir, folder, progress, skipped,

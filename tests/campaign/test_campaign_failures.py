@@ -204,21 +204,30 @@ def test_bench_campaign_only_bad_out_is_one_line(tmp_path, capsys):
 
 
 def test_the_printed_dashboard_address_is_checked():
-    """A scheduler without a dashboard (``dask scheduler --no-dashboard`` still announces an HTTP port whose
-    /status is a 404) is said so, instead of printing a dead link; a served page is printed as is; an unreachable
-    one is printed with the reason."""
+    """A scheduler without a dashboard (``dask scheduler --no-dashboard`` still announces an HTTP port, without
+    /status among its routes) is said so, instead of printing a dead link; a served page is printed as is, checked
+    on the route list (/sitemap.json) without opening the page itself; an unreachable one is printed with the
+    reason."""
     import http.server
+    import json
     import socket
     import threading
     from types import SimpleNamespace
 
     from geosmc.campaign.engine import _dashboard
 
+    opened = []
+
     class Handler(http.server.BaseHTTPRequestHandler):
         def do_GET(self):
-            self.send_response(200 if self.path == "/status" else 404)
-            self.end_headers()
-            self.wfile.write(b"ok")
+            opened.append(self.path)
+            if self.path == "/sitemap.json":
+                self.send_response(200)
+                self.end_headers()
+                self.wfile.write(json.dumps({"paths": ["/health", "/status", "/workers"]}).encode())
+            else:
+                self.send_response(404)
+                self.end_headers()
 
         def log_message(self, *a):
             pass
@@ -229,7 +238,8 @@ def test_the_printed_dashboard_address_is_checked():
         base = f"http://127.0.0.1:{server.server_port}"
         assert _dashboard(SimpleNamespace(dashboard_link=base + "/status")) == base + "/status"
         text = _dashboard(SimpleNamespace(dashboard_link=base + "/gone"))
-        assert text.startswith("(none: ") and "HTTP 404" in text and "no dashboard" in text, text
+        assert text.startswith("(none: ") and "not served" in text and "no dashboard" in text, text
+        assert set(opened) == {"/sitemap.json"}  # never the dashboard page
     finally:
         server.shutdown()
         server.server_close()
