@@ -191,12 +191,11 @@ def _indices(b: int, batch_size: int, samples: int) -> list:
 def _dashboard(client, timeout: float = 2.0) -> str:
     """The Dask dashboard's address, checked: a scheduler started with ``dask scheduler --no-dashboard`` still
     announces an HTTP port (its /status page is then a 404), and a remote cluster's may not be reachable from here.
-    Checked against the HTTP server's route list (``/sitemap.json``), not by opening the page: a GET of /status
-    makes the scheduler build a dashboard session that keeps updating its plots (measured: the driver's CPU per
-    300 s spacecraft run 0.3 → 0.9 ms in the bench)."""
-    import json
+    Checked with a HEAD request (the dashboard's page answers 405, a missing page 404), not by opening the page: a
+    GET of /status makes the scheduler build a dashboard session that keeps updating its plots (measured: the
+    driver's CPU per 300 s spacecraft run 0.3 → 0.9 ms in the bench); Dask's /sitemap.json fails on a LocalCluster
+    with a dashboard (KeyError in its route crawler, logged as an error)."""
     import urllib.error
-    import urllib.parse
     import urllib.request
 
     try:
@@ -205,18 +204,16 @@ def _dashboard(client, timeout: float = 2.0) -> str:
         link = None
     if not link:
         return "(none: install bokeh for the Dask dashboard)"
-    u = urllib.parse.urlsplit(link)
     try:
-        with urllib.request.urlopen(f"{u.scheme}://{u.netloc}/sitemap.json", timeout=timeout) as r:
-            paths = json.loads(r.read().decode()).get("paths", [])
-    except urllib.error.HTTPError:
-        return link  # a server without the route list: the link unchecked
-    except (urllib.error.URLError, OSError, ValueError) as exc:
+        with urllib.request.urlopen(urllib.request.Request(link, method="HEAD"), timeout=timeout):
+            return link
+    except urllib.error.HTTPError as exc:
+        if exc.code == 404:
+            return f"(none: {link} is not served; the scheduler has no dashboard, e.g. --no-dashboard)"
+        return link  # 405 and the like: the page exists
+    except (urllib.error.URLError, OSError) as exc:
         reason = getattr(exc, "reason", exc)
         return f"{link} (not reachable from here: {reason}; forward its port to open it)"
-    if (u.path or "/") in paths:
-        return link
-    return f"(none: {link} is not served; the scheduler has no dashboard, e.g. --no-dashboard)"
 
 
 def _drive(client, spec_data, seed, samples, batch_size, todo, fmu_dir, folder, progress, skipped,

@@ -116,6 +116,10 @@ def test_the_embedded_cluster_has_the_engines_settings(cluster):
     want = {"tick": 1000, "monitor": 5000, "memory_monitor": 1000}
     assert list(cluster.run(lambda dask_worker: periods(dask_worker)).values()) == [want] * len(nannies)
     assert [periods(n)["memory_monitor"] for n in nannies] == [1000] * len(nannies)
+    # its dashboard (bokeh installed) is printed as served: Dask's page answers the engine's HEAD check with 405
+    from geosmc.campaign.engine import _dashboard
+
+    assert cluster.dashboard_link and _dashboard(cluster) == cluster.dashboard_link
 
 
 def _clean_rows(spec, fmu_dir):
@@ -205,11 +209,9 @@ def test_bench_campaign_only_bad_out_is_one_line(tmp_path, capsys):
 
 def test_the_printed_dashboard_address_is_checked():
     """A scheduler without a dashboard (``dask scheduler --no-dashboard`` still announces an HTTP port, without
-    /status among its routes) is said so, instead of printing a dead link; a served page is printed as is, checked
-    on the route list (/sitemap.json) without opening the page itself; an unreachable one is printed with the
-    reason."""
+    /status behind it) is said so, instead of printing a dead link; a served page is printed as is, checked with a
+    HEAD request without opening the page itself; an unreachable one is printed with the reason."""
     import http.server
-    import json
     import socket
     import threading
     from types import SimpleNamespace
@@ -219,15 +221,17 @@ def test_the_printed_dashboard_address_is_checked():
     opened = []
 
     class Handler(http.server.BaseHTTPRequestHandler):
+        """Like Dask's HTTP server: the dashboard's page has no HEAD method (405), a missing page is a 404."""
+
+        def do_HEAD(self):
+            opened.append(("HEAD", self.path))
+            self.send_response(405 if self.path == "/status" else 404)
+            self.end_headers()
+
         def do_GET(self):
-            opened.append(self.path)
-            if self.path == "/sitemap.json":
-                self.send_response(200)
-                self.end_headers()
-                self.wfile.write(json.dumps({"paths": ["/health", "/status", "/workers"]}).encode())
-            else:
-                self.send_response(404)
-                self.end_headers()
+            opened.append(("GET", self.path))
+            self.send_response(200)
+            self.end_headers()
 
         def log_message(self, *a):
             pass
@@ -239,7 +243,7 @@ def test_the_printed_dashboard_address_is_checked():
         assert _dashboard(SimpleNamespace(dashboard_link=base + "/status")) == base + "/status"
         text = _dashboard(SimpleNamespace(dashboard_link=base + "/gone"))
         assert text.startswith("(none: ") and "not served" in text and "no dashboard" in text, text
-        assert set(opened) == {"/sitemap.json"}  # never the dashboard page
+        assert {m for m, _ in opened} == {"HEAD"}  # never a GET: it would start a dashboard session
     finally:
         server.shutdown()
         server.server_close()
