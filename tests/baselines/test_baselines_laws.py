@@ -14,6 +14,7 @@ from geosmc.control import Reference
 from geosmc.lie import SE2, SO3
 from geosmc.references import Lemniscate
 from geosmc.systems import Spacecraft, Unicycle
+from plantflow import flow_held
 
 SQ2 = math.sqrt(2.0)
 REST = Reference(np.eye(3), np.zeros(3), np.zeros(3))
@@ -236,18 +237,7 @@ def test_dW_dt_theory_measured(which):
     tau, d = cl.control(t, y)
 
     def W_after(h):
-        yy, n = y.copy(), 20
-        s = h / n
-        for i in range(n):  # RK4 with τ held
-            ti = t + i * s
-            k1 = cl.plant_rhs(ti, yy, tau)
-            k2 = cl.plant_rhs(ti + s / 2, yy + s / 2 * k1, tau)
-            k3 = cl.plant_rhs(ti + s / 2, yy + s / 2 * k2, tau)
-            k4 = cl.plant_rhs(ti + s, yy + s * k3, tau)
-            yy = yy + s / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        if which in ("mrp", "qsmc"):  # re-orthonormalize R (RK4 drift ~1e-12)
-            U, _, Vt = np.linalg.svd(yy[:9].reshape(3, 3))
-            yy[:9] = (U @ Vt).reshape(9)
+        yy = flow_held(cl, t, y, tau, h, orthonormalize=which in ("mrp", "qsmc"))
         return cl.control(t + h, yy)[1]["W"]
 
     measured = (W_after(dt) - W_after(-dt)) / (2 * dt)

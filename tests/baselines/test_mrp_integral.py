@@ -27,6 +27,7 @@ from geosmc.references import ConstantAttitude
 from geosmc.simulate.simulator import InitialState, simulate
 from geosmc.systems import Spacecraft
 from geosmc.systems.spacecraft import SpacecraftEnvironment
+from plantflow import flow_held
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 FMU_DIR = os.path.join(ROOT, "build", "fmus")
@@ -372,17 +373,7 @@ def test_lyapunov_rate_with_integral_measured():
     Idot = law.controller_state_rate(I0, d)
 
     def W_after(h):
-        yy, n = y.copy(), 20
-        s = h / n
-        for i in range(n):  # RK4 with τ held
-            ti = t + i * s
-            k1 = cl.plant_rhs(ti, yy, tau)
-            k2 = cl.plant_rhs(ti + s / 2, yy + s / 2 * k1, tau)
-            k3 = cl.plant_rhs(ti + s / 2, yy + s / 2 * k2, tau)
-            k4 = cl.plant_rhs(ti + s, yy + s * k3, tau)
-            yy = yy + s / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        U, _, Vt = np.linalg.svd(yy[:9].reshape(3, 3))
-        yy[:9] = (U @ Vt).reshape(9)
+        yy = flow_held(cl, t, y, tau, h, orthonormalize=True)
         return cl.control(t + h, yy, I0 + h * Idot)[1]["W"]
 
     measured = (W_after(dt) - W_after(-dt)) / (2 * dt)

@@ -6,23 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from clitools import one_line_error, run
 from geosmc import cli
 
 USER_J = "plant.J=[[10,0,0],[0,12,0],[0,0,8]]"
-
-
-def run(capsys, *argv):
-    rc = cli.main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return rc, out, err
-
-
-def one_line_error(rc, err, *fragments):
-    assert rc == 2
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("geosmc: error: "), err
-    for f in fragments:
-        assert f in lines[0], lines[0]
 
 
 def test_version_and_help(capsys):

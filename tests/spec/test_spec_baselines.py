@@ -14,7 +14,7 @@ try:
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
-from geosmc import cli
+from clitools import one_line_error, run
 from geosmc.spec import SpecError, load_spec, simulate_spec
 
 # (built-in spec, kind, t_end s): 30 s of the spacecraft at h = 0.1 s, 0.5 s of the unicycle at h = 1 ms
@@ -22,20 +22,6 @@ CASES = [("spacecraft_track", "mrp_pd", 30.0), ("spacecraft_track", "mrp_pid", 3
          ("spacecraft_track", "quaternion_smc", 30.0), ("unicycle", "kanayama", 0.5), ("unicycle", "samson", 0.5)]
 FMUS = {"mrp_pd": "SpacecraftMRPFeedback", "mrp_pid": "SpacecraftMRPFeedback",
         "quaternion_smc": "SpacecraftQuaternionSMC", "kanayama": "UnicycleKanayama", "samson": "UnicycleSamson"}
-
-
-def run(capsys, *argv):
-    rc = cli.main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return rc, out, err
-
-
-def one_line_error(rc, err, *fragments):
-    assert rc == 2
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("geosmc: error: "), err
-    for f in fragments:
-        assert f in lines[0], lines[0]
 
 
 def controller_law(spec):
