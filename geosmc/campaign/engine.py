@@ -205,7 +205,8 @@ def _dashboard(client, timeout: float = 2.0) -> str:
     if not link:
         return "(none: install bokeh for the Dask dashboard)"
     try:
-        with urllib.request.urlopen(urllib.request.Request(link, method="HEAD"), timeout=timeout):
+        direct = urllib.request.build_opener(urllib.request.ProxyHandler({}))  # no http_proxy for the cluster
+        with direct.open(urllib.request.Request(link, method="HEAD"), timeout=timeout):
             return link
     except urllib.error.HTTPError as exc:
         if exc.code == 404:
