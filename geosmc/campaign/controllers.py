@@ -28,7 +28,7 @@ import threading
 
 import numpy as np
 
-from .running import _Timed, _View, metric_names, metrics, run_sample
+from .running import _cosim, _discard, _Timed, _View, metric_names, metrics, run_sample
 from .sampling import Sample, sample
 
 ALIASES = {"geometric": "geometric_smc"}
@@ -163,35 +163,7 @@ def parameters(data: dict, name: str) -> tuple[dict, bool]:
 def cosim(kind: str, name: str, fmu_dir: str, sensor: bool = False):
     """The open co-simulation of baseline ``name`` for this worker thread (loaded on first use, reused after): the
     spec's loop (geosmc.cosim.spacecraft_cosim / unicycle_cosim) with the controller FMU swapped."""
-    from ..cosim import spacecraft_cosim, unicycle_cosim
-
-    cache = getattr(_local, "sims", None)
-    if cache is None:
-        cache = _local.sims = {}
-    key = (kind, name, str(fmu_dir), sensor)
-    sim = cache.get(key)
-    if sim is None:
-        sim = (spacecraft_cosim if kind == "spacecraft" else unicycle_cosim)(fmu_dir, sensor=sensor,
-                                                                             controller=BASELINE_FMUS[name])
-        sim.reuse_records = True  # each run is reduced to its row before the next (as geosmc.campaign.running)
-        sim.open()
-        cache[key] = sim
-        _local.loads = getattr(_local, "loads", 0) + 1
-    return sim
-
-
-def _discard(kind, name, fmu_dir, sensor) -> None:
-    sim = getattr(_local, "sims", {}).pop((kind, name, str(fmu_dir), sensor), None)
-    if sim is not None:
-        try:
-            sim.close()
-        except Exception:
-            pass
-
-
-def fmu_loads() -> int:
-    """How many baseline co-simulations this worker thread loaded (1 per baseline when reused)."""
-    return getattr(_local, "loads", 0)
+    return _cosim(kind, fmu_dir, sensor, name=name, controller=BASELINE_FMUS[name])
 
 
 def _strip(raw, inst) -> dict:
@@ -259,7 +231,7 @@ def run_controller(spec_data: dict, s: Sample, fmu_dir: str, name: str) -> dict:
             row.update(metrics(kind, s.data, res))
             row.update(failed=False, failure="")
         except Exception as exc:  # an FMU error, a timeout, a numerical failure: recorded, never raised
-            _discard(kind, name, fmu_dir, sensor)
+            _discard(kind, fmu_dir, sensor, name=name)
             row.update({k: math.nan for k in metric_names(kind)})
             row.update(converged=False, failed=True, failure=" ".join(f"{type(exc).__name__}: {exc}".split())[:2000])
         row["overrides"] = "\n".join(s.overrides)

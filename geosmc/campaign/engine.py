@@ -93,7 +93,7 @@ def _task(spec_data, seed, indices, fmu_dir, controllers=None):
         rows = run_batch(spec_data, seed, indices, fmu_dir)
     return rows, {"wall_s": time.perf_counter() - t0, "cpu_s": time.thread_time() - c0, "minflt": _faults() - f0,
                   "runs": len(rows), "host": socket.gethostname(), "pid": os.getpid(),
-                  "fmu_loads": fmu_loads() + ctl.fmu_loads(), "malloc_tuned": tuned}
+                  "fmu_loads": fmu_loads(), "malloc_tuned": tuned}
 
 
 def _faults() -> int:

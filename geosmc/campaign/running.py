@@ -27,18 +27,20 @@ class RunTimeout(Exception):
     pass
 
 
-def _cosim(kind: str, fmu_dir: str, sensor: bool = False):
+def _cosim(kind: str, fmu_dir: str, sensor: bool = False, name: str | None = None, controller: str | None = None):
     """The open co-simulation of ``kind`` (with its sensor FMU, AttitudeSensor or PoseSensor, when ``sensor``) for
-    this worker thread (loaded on first use, reused after)."""
+    this worker thread (loaded on first use, reused after); ``name``/``controller``: a baseline's name and its
+    controller FMU in place of the spec's geometric law (geosmc.campaign.controllers)."""
     cache = getattr(_local, "sims", None)
     if cache is None:
         cache = _local.sims = {}
-    key = (kind, str(fmu_dir), sensor)
+    key = (kind, str(fmu_dir), sensor, name)
     sim = cache.get(key)
     if sim is None:
         from ..cosim import spacecraft_cosim, unicycle_cosim
 
-        sim = (spacecraft_cosim if kind == "spacecraft" else unicycle_cosim)(fmu_dir, sensor=sensor)
+        kw = {} if controller is None else {"controller": controller}
+        sim = (spacecraft_cosim if kind == "spacecraft" else unicycle_cosim)(fmu_dir, sensor=sensor, **kw)
         sim.reuse_records = True  # each run is reduced to its row before the next: no fresh record pages per run
         sim.open()
         cache[key] = sim
@@ -46,8 +48,8 @@ def _cosim(kind: str, fmu_dir: str, sensor: bool = False):
     return sim
 
 
-def _discard(kind: str, fmu_dir: str, sensor: bool = False) -> None:
-    sim = getattr(_local, "sims", {}).pop((kind, str(fmu_dir), sensor), None)
+def _discard(kind: str, fmu_dir: str, sensor: bool = False, name: str | None = None) -> None:
+    sim = getattr(_local, "sims", {}).pop((kind, str(fmu_dir), sensor, name), None)
     if sim is not None:
         try:
             sim.close()
@@ -56,7 +58,8 @@ def _discard(kind: str, fmu_dir: str, sensor: bool = False) -> None:
 
 
 def fmu_loads() -> int:
-    """How many times this worker thread loaded a co-simulation (1 per kind when the FMUs are reused)."""
+    """How many times this worker thread loaded a co-simulation (1 per kind and controller when the FMUs are
+    reused)."""
     return getattr(_local, "loads", 0)
 
 
