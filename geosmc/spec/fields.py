@@ -95,15 +95,21 @@ def _index(i, shape) -> str:
     return "[" + ",".join(str(int(j) + 1) for j in idx) + "]"
 
 
+def _symmetric3(key, v, base):
+    """``v`` as a 3×3 array checked symmetric to 1e-12 relative, and its scale (max |aᵢⱼ|)."""
+    a = np.asarray(base(key, v))
+    scale = max(float(np.max(np.abs(a))), 1e-300)
+    if np.max(np.abs(a - a.T)) > 1e-12 * scale:
+        raise SpecError(f"{key}: must be symmetric, got {a.tolist()}")
+    return a, scale
+
+
 def spd3():
     """A symmetric positive-definite 3×3 matrix (symmetry to 1e-12 relative, definiteness by Cholesky)."""
     base = array((3, 3), real())
 
     def check(key, v):
-        a = np.asarray(base(key, v))
-        scale = max(float(np.max(np.abs(a))), 1e-300)
-        if np.max(np.abs(a - a.T)) > 1e-12 * scale:
-            raise SpecError(f"{key}: must be symmetric, got {a.tolist()}")
+        a, _ = _symmetric3(key, v, base)
         try:
             np.linalg.cholesky(a)
         except np.linalg.LinAlgError:
@@ -120,10 +126,7 @@ def psd3():
     base = array((3, 3), real())
 
     def check(key, v):
-        a = np.asarray(base(key, v))
-        scale = max(float(np.max(np.abs(a))), 1e-300)
-        if np.max(np.abs(a - a.T)) > 1e-12 * scale:
-            raise SpecError(f"{key}: must be symmetric, got {a.tolist()}")
+        a, scale = _symmetric3(key, v, base)
         ev = np.linalg.eigvalsh(0.5 * (a + a.T))
         if ev[0] < -1e-12 * scale:
             raise SpecError(f"{key}: must be positive semidefinite (eigenvalues {np.round(ev, 9).tolist()})")
