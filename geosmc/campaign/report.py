@@ -303,9 +303,14 @@ def write_report(out) -> dict:
             keys = [k for k in rows[0] if k != "rerun"]
             parts.append(_table(rows, keys))
             parts.append("<p>Re-run one:</p><pre>" + html.escape(rows[0]["rerun"]) + "</pre>")
-    doc = ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>geosmc campaign</title><style>"
-           "body{font-family:sans-serif;max-width:1200px;margin:auto}table{border-collapse:collapse;font-size:12px}"
-           "td,th{border:1px solid #ccc;padding:2px 5px}pre{white-space:pre-wrap;font-size:11px}</style></head>"
-           "<body>" + "\n".join(parts) + "</body></html>")
-    write_atomic(out / "campaign.html", doc)
+    write_atomic(out / "campaign.html", html_page(parts))
     return s
+
+
+def html_page(parts, max_width: int = 1200) -> str:
+    """The self-contained campaign.html around its ``parts`` (HTML fragments; the figures are inline PNGs)."""
+    return ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>geosmc campaign</title><style>"
+            f"body{{font-family:sans-serif;max-width:{int(max_width)}px;margin:auto}}"
+            "table{border-collapse:collapse;font-size:12px}"
+            "td,th{border:1px solid #ccc;padding:2px 5px}pre{white-space:pre-wrap;font-size:11px}</style></head>"
+            "<body>" + "\n".join(parts) + "</body></html>")

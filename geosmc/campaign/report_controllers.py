@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .report import _fmt, _png, _py, _table, summarize_rows, wilson
+from .report import _fmt, _png, _py, _table, html_page, summarize_rows, wilson
 from .storage import read_runs, write_atomic
 
 QUANTILES = (("min", 0.0), ("p5", 0.05), ("p25", 0.25), ("p50", 0.5), ("p75", 0.75), ("p95", 0.95), ("max", 1.0))
@@ -260,9 +260,5 @@ def write_report(out) -> dict:
                                       "peak_tau") if k in cases[0]]
                     parts.append(_table(cases, ks))
                     parts.append("<p>Re-run one:</p><pre>" + e(cases[0]["rerun"]) + "</pre>")
-    doc = ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>geosmc campaign</title><style>"
-           "body{font-family:sans-serif;max-width:1300px;margin:auto}table{border-collapse:collapse;font-size:12px}"
-           "td,th{border:1px solid #ccc;padding:2px 5px}pre{white-space:pre-wrap;font-size:11px}</style></head>"
-           "<body>" + "\n".join(parts) + "</body></html>")
-    write_atomic(out / "campaign.html", doc)
+    write_atomic(out / "campaign.html", html_page(parts, max_width=1300))
     return s

@@ -6,19 +6,17 @@ code is in the FMUs that `make fmus` builds, so nothing in a spec can reach it.
 
 Expected values: the other runs' rows from a plain loop in this process on the normal FMUs (an independent path:
 no Dask, no hook), bitwise."""
-import importlib.util
 import json
 import shutil
-import sys
 
 import numpy as np
 import pytest
 
+from buildtools import load_build_module
 from geosmc.campaign import read_runs, run_campaign
 from geosmc.campaign.engine import local_cluster
 from geosmc.campaign.running import run_batch
 from geosmc.campaign.sampling import sample
-from geosmc.fmus.sources import source_dir
 from geosmc.spec import load_spec
 
 SPEC = ["run.t_end=300.0"]  # 3000 steps of 0.1 s: the timeout check runs after steps 2000 and 3000
@@ -52,15 +50,7 @@ int __wrap_cs_do_step(ModelInstance *M, const char *fname, double t, double h) {
 
 
 def _build_module():
-    root = source_dir()
-    sys.path.insert(0, str(root / "tools"))
-    try:
-        spec = importlib.util.spec_from_file_location("_fmu_build_hook", root / "build.py")
-        mod = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(mod)
-    finally:
-        sys.path.remove(str(root / "tools"))
-    return mod
+    return load_build_module("_fmu_build_hook")
 
 
 def hooked_fmus(tmp, fmu_dir, target_q0: float, abort: bool):

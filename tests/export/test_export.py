@@ -192,18 +192,11 @@ def test_cli_export_writes_and_replaces(tmp_path):
 
 
 def test_exported_models_are_every_model_the_build_knows():
-    import importlib.util
-    import sys
+    from buildtools import load_build_module
 
     from geosmc.fmus.sources import source_dir
 
     root = source_dir()
-    sys.path.insert(0, str(root / "tools"))
-    try:
-        spec = importlib.util.spec_from_file_location("_fmu_build", root / "build.py")
-        mod = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(mod)
-    finally:
-        sys.path.remove(str(root / "tools"))
+    mod = load_build_module()
     assert list(MODELS) == list(mod.MODELS) + list(mod.BASELINE_MODELS)
     assert set(MODELS) == {p.parent.name for p in root.glob("*/variables.json")}
