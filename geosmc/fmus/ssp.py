@@ -67,7 +67,7 @@ def spec_parameters(spec) -> dict:
 def _with_baseline(spec, P: dict) -> dict:
     """P with a baseline controller.kind's controller FMU parameters in place of the geometric law's (the FMU
     backend's map, geosmc.spec.baselines)."""
-    from ..cosim.scenarios import swap_controller
+    from ..cosim.loops import swap_controller
     from ..spec.baselines import controller_law, fmu_parameters, is_baseline
     from ..systems import kit
 

@@ -1,9 +1,8 @@
-"""The spacecraft spec schema lives in its kit's folder: ``geosmc.systems.spacecraft.schema``. This module keeps the name
-``geosmc.spec.spacecraft`` working for existing imports: every attribute is that module's (loaded on first use, so that
-``geosmc.spec`` never imports a kit at module level)."""
+"""Where a kit's spec schema used to be reached: now in its folder (``geosmc/systems/<kit>/schema.py``,
+``SystemKit.moved``); the old names resolve through the registry."""
 
 
 def __getattr__(name):
-    from ..systems.spacecraft import schema
+    from ..systems.kit import moved
 
-    return getattr(schema, name)
+    return moved(__name__, name)

@@ -92,6 +92,9 @@ class SystemKit:
     shape_rate_series: str = "rdot"  # the result series of the shape velocity ṙ (wheel speeds, joint rates)
     modes: dict = {}  # `geosmc simulate <name> --mode M` -> built-in spec; the first is the default
     spec_dir = None  # a Traversable/Path holding this kit's built-in specs when they are not in geosmc/specs
+    # shared module the kit's code once lived in -> the kit's module(s) holding those names now: the old import paths
+    # (``from geosmc.cosim import unicycle_fmu``) keep working through :func:`moved`, which asks every kit
+    moved: dict = {}
 
     @property
     def fmu_models(self) -> tuple:
@@ -456,6 +459,32 @@ def get(name: str) -> SystemKit:
 def kits() -> list:
     discover()
     return list(_KITS.values())
+
+
+def moved(module: str, name: str):
+    """The public ``name`` that a kit moved out of shared module ``module`` into its own folder (``SystemKit.moved``):
+    what the old module's ``__getattr__`` returns, so that old import paths keep working while the shared module
+    names no system. A name no kit moved there is the usual AttributeError."""
+    if not name.startswith("_"):
+        for k in kits():
+            targets = k.moved.get(module, ())
+            for target in (targets,) if isinstance(targets, str) else targets:
+                mod = importlib.import_module(target)
+                public = getattr(mod, "__all__", None)
+                if (name in public) if public is not None else hasattr(mod, name):
+                    return getattr(mod, name)
+    raise AttributeError(f"module {module!r} has no attribute {name!r}")
+
+
+def moved_names(module: str) -> list:
+    """Every public name kits moved out of ``module`` (its ``__dir__``)."""
+    out = []
+    for k in kits():
+        targets = k.moved.get(module, ())
+        for target in (targets,) if isinstance(targets, str) else targets:
+            mod = importlib.import_module(target)
+            out += [n for n in getattr(mod, "__all__", dir(mod)) if not n.startswith("_")]
+    return sorted(set(out))
 
 
 def of_fmu(model: str) -> SystemKit | None:

@@ -280,7 +280,8 @@ def test_spec_show_lists_the_keys_of_every_kind(capsys):
 def test_ssp_export_of_a_baseline_spec_is_its_loop(fmu_dir, base, kind, t_end):
     """`geosmc fmus --spec` exports the baseline's loop: its controller FMU in the controller role, and the spec's
     parameter set, which the master runs to the FMU backend's record bitwise (not the geometric law's)."""
-    from geosmc.cosim.scenarios import _strip, spacecraft_cosim, unicycle_cosim
+    from geosmc.cosim import spacecraft_cosim, unicycle_cosim
+    from geosmc.cosim.loops import instance_series as _strip
     from geosmc.fmus.ssp import loop_of, spec_parameters
 
     spec = load_spec(base, [f"controller.kind={kind}", f"run.t_end={t_end}"])

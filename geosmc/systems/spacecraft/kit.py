@@ -11,6 +11,11 @@ class SpacecraftKit(FolderCampaign, SystemKit):
     title = "rigid spacecraft with three reaction wheels, SO(3) × T³ (Section 5.1)"
     builtin_specs = ("spacecraft_slew", "spacecraft_track", "spacecraft_almost_global", "spacecraft_robust")
     fmu_roles = {"reference": "AttitudeReference", "controller": "SpacecraftSMC", "plant": "Spacecraft3RW"}
+    moved = {"geosmc.cosim": "geosmc.systems.spacecraft.fmu", "geosmc.cosim.scenarios": "geosmc.systems.spacecraft.fmu",
+             "geosmc.scenarios.twins": "geosmc.systems.spacecraft.twin",
+             "geosmc.scenarios": "geosmc.systems.spacecraft.scenario",
+             "geosmc.scenarios.spacecraft": "geosmc.systems.spacecraft.scenario",
+             "geosmc.spec.spacecraft": "geosmc.systems.spacecraft.schema"}
     result_series = ("pose_error_fro", "xi_e_norm", "varsigma_norm", "tau_norm", "V_G", "W", "tau", "xi_e", "R",
                      "Omega", "phi", "phi_dot", "p", "h_inertial", "pose_error_fro_measured", "xi_e_norm_measured")
     result_series_only = {
@@ -124,7 +129,7 @@ class SpacecraftKit(FolderCampaign, SystemKit):
         return dict(self._schema().ROBUSTNESS_INPUTS)
 
     def robustness_kwargs(self, plant, model, h, **inputs):
-        from ...scenarios.twins import spacecraft_robustness
+        from .twin import spacecraft_robustness
 
         return spacecraft_robustness(plant, model, h, **inputs)
 
@@ -148,9 +153,9 @@ class SpacecraftKit(FolderCampaign, SystemKit):
         return geo, alpha, beta, {}
 
     def simulate_continuous(self, spec):
-        from ...scenarios.spacecraft import _continuous
+        from .scenario import continuous
 
-        return _continuous(spec)
+        return continuous(spec)
 
     def controller_info(self, spec):
         from ...spec.baselines import controller_info
@@ -212,7 +217,7 @@ class SpacecraftKit(FolderCampaign, SystemKit):
 
     def compare_fmu_loop(self, sc, ctl, x0, inputs):
         """(plant FMU, its parameters, connections, robustness parameters, extra instances) of compare's loop."""
-        from ...cosim.scenarios import spacecraft_connections, spacecraft_robustness_parameters
+        from .fmu import spacecraft_connections, spacecraft_robustness_parameters
         from ...lie import SO3
 
         S = sc.system if sc.plant is None else sc.plant  # the true plant
@@ -241,19 +246,18 @@ class SpacecraftKit(FolderCampaign, SystemKit):
     sensor_keys = ("attitude_noise", "rate_noise")
 
     def fmu_connections(self, controller=None, sensor=False):
-        from ...cosim.scenarios import spacecraft_connections
+        from .fmu import spacecraft_connections
 
         return spacecraft_connections(controller or self.controller_fmu, sensor)
 
     def fmu_parameters(self, spec, complete=False):
-        from ...cosim.scenarios import spacecraft_parameters
+        from .fmu import spacecraft_parameters
+        from .problem import SpacecraftProblem
 
-        kw = self._schema().runner_kwargs(spec)
-        kw.pop("t_end"), kw.pop("n_out")
-        return spacecraft_parameters(**kw, h_int=spec["run"]["h_int"])
+        return spacecraft_parameters(spec["run"]["h"], problem=SpacecraftProblem.from_spec(spec))
 
     def cosim(self, fmu_dir, controller=None, sensor=False, loop="auto"):
-        from ...cosim.scenarios import spacecraft_cosim
+        from .fmu import spacecraft_cosim
 
         return spacecraft_cosim(fmu_dir, loop, sensor=sensor, **({"controller": controller} if controller else {}))
 

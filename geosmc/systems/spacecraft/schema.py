@@ -119,7 +119,7 @@ def initial_quaternion(spec) -> list:
 
 def system(spec):
     """The plant: ``Spacecraft(plant.J, plant.Js)`` (kg m²)."""
-    from ...systems import Spacecraft
+    from .plant import Spacecraft
 
     p = spec["plant"]
     return Spacecraft(p["J"], p["Js"])
@@ -128,7 +128,7 @@ def system(spec):
 def controller_model(spec):
     """The controller's model of the plant: ``Spacecraft(controller.J, plant.Js)`` when ``controller.J`` is set (a
     model mismatch, a robustness input), else None (the law knows the plant)."""
-    from ...systems import Spacecraft
+    from .plant import Spacecraft
 
     J = spec["controller"].get("J")
     return None if J is None else Spacecraft(J, spec["plant"]["Js"])
@@ -160,7 +160,7 @@ def initial_state(spec, plant=None):
 
 def actuator(spec):
     """The wheels' limits (plant.tau_max, plant.phi_dot_max; 0 = off) as the simulator's actuator callable."""
-    from ...systems.spacecraft import wheel_actuator
+    from .plant import wheel_actuator
 
     return wheel_actuator(spec["plant"]["tau_max"], spec["plant"]["phi_dot_max"])
 
@@ -187,7 +187,8 @@ def reference_parameters(spec) -> dict:
 
 
 def runner_kwargs(spec) -> dict:
-    """Keyword arguments shared by geosmc.cosim.spacecraft_fmu and its Python twin (spacecraft_python)."""
+    """The spec as flat runner keywords: the run's t_end, h, n_out and the fields of ``SpacecraftProblem``
+    (``SpacecraftProblem.from_spec`` is this without the run settings)."""
     p, c, ini, run = spec["plant"], spec["controller"], spec["initial"], spec["run"]
     ref = reference_parameters(spec)
     return {"mode": ref["mode"], "t_end": run["t_end"], "h": run["h"], "lambda_": c["lambda"], "k_s": c["k_s"],
@@ -217,26 +218,29 @@ def environment(spec) -> dict:
 
 
 def simulate_python(spec, **kw):
-    """The Python twin; a baseline controller.kind runs its law (geosmc.spec.baselines.controller_law) in the same
-    loop."""
-    from ...scenarios.twins import spacecraft_python
+    """The Python twin (``twin.spacecraft_python``) of the spec's problem; a baseline controller.kind runs its law
+    (geosmc.spec.baselines.controller_law) in the same loop. ``kw``: the runner's keywords on top."""
+    from .problem import SpacecraftProblem
+    from .twin import spacecraft_python
 
-    args = runner_kwargs(spec)
     if _baselines.is_baseline(spec["controller"]["kind"]) and "law" not in kw:
-        args["law"] = _baselines.controller_law(spec)[0]
-    args.update(kw)
-    return spacecraft_python(substep=spec["run"]["h_int"], **args)
+        kw["law"] = _baselines.controller_law(spec)[0]
+    run = spec["run"]
+    kw = {"t_end": run["t_end"], "h": run["h"], "n_out": run["n_out"], **kw}
+    return spacecraft_python(problem=SpacecraftProblem.from_spec(spec), **kw)
 
 
 def simulate_fmu(spec, fmu_dir, **kw):
-    """The FMU loop; a baseline controller.kind runs its controller FMU in SpacecraftSMC's place, same wiring."""
-    from ...cosim.scenarios import spacecraft_fmu
+    """The FMU loop (``fmu.spacecraft_fmu``) of the spec's problem; a baseline controller.kind runs its controller
+    FMU in SpacecraftSMC's place, same wiring. ``kw``: the runner's keywords on top."""
+    from .fmu import spacecraft_fmu
+    from .problem import SpacecraftProblem
 
-    args = runner_kwargs(spec)
     if _baselines.is_baseline(spec["controller"]["kind"]) and "controller_fmu" not in kw:
-        args["controller_fmu"] = _baselines.fmu_parameters(spec, _baselines.controller_law(spec)[0])
-    args.update(kw)
-    return spacecraft_fmu(fmu_dir=fmu_dir, h_int=spec["run"]["h_int"], **args)
+        kw["controller_fmu"] = _baselines.fmu_parameters(spec, _baselines.controller_law(spec)[0])
+    run = spec["run"]
+    kw = {"t_end": run["t_end"], "h": run["h"], "n_out": run["n_out"], **kw}
+    return spacecraft_fmu(fmu_dir=fmu_dir, problem=SpacecraftProblem.from_spec(spec), **kw)
 
 
 def margins(spec, res) -> dict:

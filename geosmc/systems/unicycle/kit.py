@@ -10,6 +10,13 @@ class UnicycleKit(FolderCampaign, SystemKit):
     title = "unicycle on SE(2) × T², nonholonomic (Section 5.2)"
     builtin_specs = ("unicycle", "unicycle_grid", "unicycle_robust")
     fmu_roles = {"reference": "Lemniscate", "controller": "UnicycleSMC", "plant": "Unicycle"}
+    moved = {"geosmc.cosim": "geosmc.systems.unicycle.fmu", "geosmc.cosim.scenarios": "geosmc.systems.unicycle.fmu",
+             "geosmc.cosim.libcosim": "geosmc.systems.unicycle.libcosim",
+             "geosmc.scenarios.twins": "geosmc.systems.unicycle.twin",
+             "geosmc.scenarios": "geosmc.systems.unicycle.scenario",
+             "geosmc.scenarios.unicycle": "geosmc.systems.unicycle.scenario",
+             "geosmc.spec.defaults": "geosmc.systems.unicycle.defaults",
+             "geosmc.spec.unicycle": "geosmc.systems.unicycle.schema"}
     result_series = ("pose_error_fro", "xi_e_norm", "varsigma_norm", "tau_norm", "V_G", "W", "tau", "x", "y", "theta",
                      "sigma", "sigma_dot", "nu", "omega", "pose_error_fro_measured", "x_meas", "y_meas", "theta_meas")
     result_series_only = {
@@ -112,7 +119,7 @@ class UnicycleKit(FolderCampaign, SystemKit):
         return dict(self._schema().ROBUSTNESS_INPUTS)
 
     def robustness_kwargs(self, plant, model, h, **inputs):
-        from ...scenarios.twins import unicycle_robustness
+        from .twin import unicycle_robustness
 
         return unicycle_robustness(plant, model, h, **inputs)
 
@@ -142,7 +149,7 @@ class UnicycleKit(FolderCampaign, SystemKit):
 
     def simulate_continuous(self, spec):
         """The paper's run with the continuous law (adaptive solver), on the built-in spec only."""
-        from ...scenarios.unicycle import paper_unicycle
+        from .scenario import paper_unicycle
         from ..kit import KitError
 
         if spec.to_dict()["overrides"] or spec.source != "builtin:unicycle":
@@ -205,7 +212,7 @@ class UnicycleKit(FolderCampaign, SystemKit):
         """(plant FMU, its parameters, connections, robustness parameters, extra instances) of compare's loop."""
         import numpy as np
 
-        from ...cosim.scenarios import unicycle_connections, unicycle_robustness_parameters
+        from .fmu import unicycle_connections, unicycle_robustness_parameters
         from ...lie import SE2
 
         if np.any(x0.rdot0) or np.any(x0.r0):
@@ -235,7 +242,7 @@ class UnicycleKit(FolderCampaign, SystemKit):
     sensor_keys = ("pose_noise", "heading_noise")
 
     def fmu_connections(self, controller=None, sensor=False):
-        from ...cosim.scenarios import unicycle_connections
+        from .fmu import unicycle_connections
 
         return unicycle_connections(controller or self.controller_fmu, sensor)
 
@@ -243,20 +250,18 @@ class UnicycleKit(FolderCampaign, SystemKit):
         """The map unicycle_fmu builds (the sensor's parameters when its noise is on, the kinematic controller's
         kind); ``complete``: sigma0, sigma_dot0 always in the set (an exported parameter set; the runner sets them
         only when nonzero)."""
-        from ...cosim.scenarios import unicycle_parameters
+        from .fmu import unicycle_parameters
+        from .problem import UnicycleProblem
 
-        kw, r = self._schema().runner_kwargs(spec), spec["reference"]
-        for k in ("t_end", "n_out"):
-            kw.pop(k)
-        P = unicycle_parameters(h_int=spec["run"]["h_int"], lemniscate={k: r[k] for k in ("a_x", "w_x", "a_y", "w_y")},
-                                **kw)
+        problem = UnicycleProblem.from_spec(spec)
+        P = unicycle_parameters(spec["run"]["h"], problem=problem)
         if complete:
-            P.setdefault("Unicycle.sigma0", list(kw["sigma0"]))
-            P.setdefault("Unicycle.sigma_dot0", list(kw["sigma_dot0"]))
+            P.setdefault("Unicycle.sigma0", list(problem.sigma0))
+            P.setdefault("Unicycle.sigma_dot0", list(problem.sigma_dot0))
         return P
 
     def cosim(self, fmu_dir, controller=None, sensor=False, loop="auto"):
-        from ...cosim.scenarios import unicycle_cosim
+        from .fmu import unicycle_cosim
 
         return unicycle_cosim(fmu_dir, loop, sensor=sensor, **({"controller": controller} if controller else {}))
 

@@ -193,7 +193,7 @@ def reference(spec):
 
 def system(spec):
     """The plant: ``Unicycle(mu, J_R, J_sigma, rho, d)`` of [plant]."""
-    from ...systems import Unicycle
+    from .plant import Unicycle
 
     return Unicycle(**plant_parameters(spec))
 
@@ -209,8 +209,8 @@ def initial_state(spec):
 
 
 def runner_kwargs(spec) -> dict:
-    """Keyword arguments shared by geosmc.cosim.unicycle_fmu and its Python twin (unicycle_python). For a baseline
-    controller.kind: the geometric law's loop with its lambda, k_s (simulate_* swap the controller in)."""
+    """The spec as flat runner keywords: the run's t_end, h, n_out and the fields of ``UnicycleProblem`` but
+    lemniscate and h_int (``UnicycleProblem.from_spec`` adds those). For a baseline controller.kind: the geometric law's loop with its lambda, k_s (simulate_* swap the controller in)."""
     ini, run = spec["initial"], spec["run"]
     kind = spec["controller"]["kind"]
     if _baselines.is_baseline(kind):
@@ -239,25 +239,29 @@ def sensor(spec):
 
 
 def simulate_python(spec, **kw):
-    from ...scenarios.twins import unicycle_python
+    """The Python twin (``twin.unicycle_python``) of the spec's problem; a baseline controller.kind runs its law
+    (geosmc.spec.baselines.controller_law) in the same loop. ``kw``: the runner's keywords on top."""
+    from .problem import UnicycleProblem
+    from .twin import unicycle_python
 
-    args = runner_kwargs(spec)
     if _baselines.is_baseline(spec["controller"]["kind"]) and "law" not in kw:
-        args["law"] = _baselines.controller_law(spec)[0]
-    args.update(kw)
-    return unicycle_python(reference=reference(spec), substep=spec["run"]["h_int"], **args)
+        kw["law"] = _baselines.controller_law(spec)[0]
+    run = spec["run"]
+    kw = {"t_end": run["t_end"], "h": run["h"], "n_out": run["n_out"], "reference": reference(spec), **kw}
+    return unicycle_python(problem=UnicycleProblem.from_spec(spec), **kw)
 
 
 def simulate_fmu(spec, fmu_dir, **kw):
-    from ...cosim.scenarios import unicycle_fmu
+    """The FMU loop (``fmu.unicycle_fmu``) of the spec's problem; a baseline controller.kind runs its controller FMU
+    in UnicycleSMC's place, same wiring. ``kw``: the runner's keywords on top."""
+    from .fmu import unicycle_fmu
+    from .problem import UnicycleProblem
 
-    r = spec["reference"]
-    args = runner_kwargs(spec)
     if _baselines.is_baseline(spec["controller"]["kind"]) and "controller_fmu" not in kw:
-        args["controller_fmu"] = _baselines.fmu_parameters(spec, _baselines.controller_law(spec)[0])
-    args.update(kw)
-    return unicycle_fmu(fmu_dir=fmu_dir, h_int=spec["run"]["h_int"],
-                        lemniscate={k: r[k] for k in ("a_x", "w_x", "a_y", "w_y")}, **args)
+        kw["controller_fmu"] = _baselines.fmu_parameters(spec, _baselines.controller_law(spec)[0])
+    run = spec["run"]
+    kw = {"t_end": run["t_end"], "h": run["h"], "n_out": run["n_out"], **kw}
+    return unicycle_fmu(fmu_dir=fmu_dir, problem=UnicycleProblem.from_spec(spec), **kw)
 
 
 # ------------------------------------------------------------------------------------------ [campaign]

@@ -1,0 +1,34 @@
+"""What every system's FMU loop needs from the master, and nothing about any system: where a model's FMU file is,
+a result's series of one instance, and a controller instance replaced by another controller FMU."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from .master import group_series
+
+
+def fmu_path(fmu_dir, name: str) -> str:
+    """The FMU file of model ``name`` in ``fmu_dir`` (None: ``geosmc.spec.run.default_fmu_dir()``)."""
+    if fmu_dir is None:
+        from ..spec.run import default_fmu_dir
+
+        fmu_dir = default_fmu_dir()
+    return str(Path(fmu_dir) / f"{name}.fmu")
+
+
+def instance_series(res, inst: str) -> dict:
+    """The series of instance ``inst`` of a co-simulation result, without the ``inst.`` prefix and with array
+    variables ``v[1]``, ``v[2]``, … grouped into one (n, k) array ``v`` (``group_series``)."""
+    pre = inst + "."
+    return group_series({k[len(pre):]: v for k, v in res.series.items() if k.startswith(pre)})
+
+
+def swap_controller(P: dict, own: str, controller_fmu) -> tuple[str, dict]:
+    """(controller instance, parameters) with the parameters of instance ``own`` replaced by ``controller_fmu`` =
+    (model, {parameter: value}) of another controller FMU (None: unchanged)."""
+    if controller_fmu is None:
+        return own, P
+    model, cpar = controller_fmu
+    out = {k: v for k, v in P.items() if not k.startswith(own + ".")}
+    out.update({f"{model}.{k}": v for k, v in cpar.items()})
+    return model, out
