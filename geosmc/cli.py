@@ -457,11 +457,12 @@ def cmd_compare(args) -> int:
 
 
 def _compare_backend(spec) -> str:
-    """compare's default backend: the FMUs where the system's kit wires compare's FMU loop, else Python."""
+    """compare's default backend: the FMUs where the system's kit maps every law to its controller FMU
+    (``SystemKit.controller_fmu_of``), else Python."""
     from .systems import kit
 
     k = kit.get(spec.kind)
-    wired = type(k).compare_fmu_loop is not kit.SystemKit.compare_fmu_loop
+    wired = type(k).controller_fmu_of is not kit.SystemKit.controller_fmu_of
     return "fmu" if k.fmu_roles and wired else "python"
 
 

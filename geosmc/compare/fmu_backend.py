@@ -1,13 +1,10 @@
-"""The FMU backend of compare: every controller as its controller FMU (SpacecraftSMC, SpacecraftMRPFeedback,
-SpacecraftQuaternionSMC; UnicycleSMC, UnicycleKanayama, UnicycleSamson) co-simulated by geosmc.cosim with the plant
-FMU (Spacecraft3RW / Unicycle) and the reference FMU (AttitudeReference / Lemniscate), recorded at every
-communication step so that the metrics see every held torque. In the robust case the loop is the one
-``geosmc simulate`` runs, for every controller FMU alike: the spacecraft's (geosmc.cosim.scenarios
-spacecraft_connections / spacecraft_robustness_parameters) with the plant's environment parameters, the
-AttitudeSensor FMU between plant and controller when sensor noise is on and the controller FMU's J its model
-(controller.J); the unicycle's (unicycle_connections / unicycle_robustness_parameters) with the Unicycle's wheel
-torque limit tau_max and the PoseSensor FMU between plant and controller when pose noise is on. With a sensor the
-recorded error is the true pose's (from the plant's and the reference's outputs), not the controller's."""
+"""The FMU backend of compare: every controller as its controller FMU (the kit's ``controller_fmu_of``: the geometric
+law's own, or a baseline's) in the kit's FMU loop, run through the one route from a spec to an FMU run
+(``SystemKit.simulate_fmu`` of the scenario's spec, the loop ``geosmc simulate --backend fmu`` runs) with the
+controller swapped in and every communication step recorded, so that the metrics see every held torque. The nominal
+case turns the spec's robustness inputs off (``SystemKit.robustness_off``); the robust case keeps them (the
+sensor FMU between plant and controller when sensor noise is on, the plant's environment or wheel torque limit,
+the controller FMU's model its own parameters). With a sensor the recorded error is the true pose's."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -27,47 +24,22 @@ def controller_fmu(law, sc: Scenario) -> tuple[str, dict]:
     return kit.get(sc.kind).controller_fmu_of(law)
 
 
-def _reference_fmu(sc: Scenario) -> tuple[str, dict]:
-    from ..systems import kit
-
-    return kit.get(sc.kind).reference_fmu_of(sc.reference)
-
-
 def run_fmu(sc: Scenario, law, t_end: float, fmu_dir=DEFAULT_FMU_DIR) -> dict:
-    """Co-simulate ``law``'s FMU on ``sc``; returns {"t", "tau", "rdot", "err", "series"} at every step t_k."""
-    from ..cosim.master import CoSimulation
+    """Co-simulate ``law``'s FMU on ``sc`` for t_end s; returns {"t", "tau", "rdot", "err"} at every step t_k
+    (k < n = t_end/h), "series" (the co-simulation's records, "Instance.variable" -> array, t_0 … t_n),
+    "controller_fmu" and "wall_time_s"."""
+    from ..spec import load_spec
     from ..systems import kit as _kit
 
     kit = _kit.get(sc.kind)
-    ctl, cpar = controller_fmu(law, sc)
-    ref, rpar = _reference_fmu(sc)
-    fmu_dir = Path(fmu_dir)
-    x0 = sc.x0
-    inputs = sc.inputs
-    instances = [ref, ctl]
-    plant, ppar, conns, extra, more = kit.compare_fmu_loop(sc, ctl, x0, inputs)
-    instances += more
-    instances.insert(2, plant)
-    P = {f"{ref}.{k}": v for k, v in rpar.items()}
-    P.update({f"{plant}.{k}": v for k, v in ppar.items()})
-    P.update({f"{ctl}.{k}": v for k, v in cpar.items()})
-    P.update(extra)
-    fmus = {n: str(fmu_dir / f"{n}.fmu") for n in instances}
-    raw = CoSimulation(fmus, conns, P).run(t_end, sc.h, stride=1)
+    if not sc.spec:
+        raise ValueError("fmu backend: the scenario has no spec (build it with geosmc.compare.build_scenario)")
+    ctl = controller_fmu(law, sc)
+    off = {} if sc.case == "robust" else dict(kit.robustness_off)  # the nominal case: robustness inputs off
+    res = kit.simulate_fmu(load_spec(sc.spec), str(fmu_dir), controller_fmu=ctl, t_end=t_end, n_out=None,
+                           stride=1, **off)
     n = int(round(t_end / sc.h))
-
-    from ..cosim.master import group_series
-
-    grouped = {}
-    for inst in (ref, ctl, plant):
-        pre = inst + "."
-        grouped[inst] = group_series({k[len(pre):]: v for k, v in raw.series.items() if k.startswith(pre)})
-
-    def ser(inst, name, k):
-        v = np.asarray(grouped[inst][name], float)
-        return (v.reshape(len(v), -1) if k else v.reshape(-1, 1))[:n]
-
-    tau = ser(ctl, "tau", sc.system.shape_dim)
-    rdot, err = kit.compare_fmu_outputs(ser, plant, ref, ctl, instances)
-    return {"t": np.asarray(raw.t)[:n], "tau": tau, "rdot": rdot, "err": err, "series": raw.series,
-            "controller_fmu": ctl, "wall_time_s": raw.meta["wall_time_s"]}
+    tau = np.asarray(res["tau"], float).reshape(len(res.t), -1)[:n]
+    rdot = np.asarray(res[kit.shape_rate_series], float).reshape(len(res.t), -1)[:n]
+    return {"t": np.asarray(res.t)[:n], "tau": tau, "rdot": rdot, "err": np.asarray(res["pose_error_fro"])[:n],
+            "series": res.records, "controller_fmu": ctl[0], "wall_time_s": res.meta["wall_time_s"]}

@@ -22,11 +22,14 @@ class SimulationResult:
         plant state columns of the system (e.g. ``R`` (N, 9), ``Omega``, ``phi_dot`` or ``x``, ``y``, ``theta``,
         ``sigma_dot``).
     meta : parameters, gains, solver settings, backend name, wall time.
+    records : the co-simulation's own records behind ``series`` ("Instance.variable" -> (N,) array) when a kit's
+        FMU loop produced the result (empty otherwise; not written to result.csv or summary.json).
     """
 
     t: np.ndarray
     series: dict = field(default_factory=dict)
     meta: dict = field(default_factory=dict)
+    records: dict = field(default_factory=dict, repr=False)
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.series[name]

@@ -1,15 +1,13 @@
-"""The system kits (geosmc.systems.kit: the protocol, the registry, entry-point discovery), one folder per system:
-``spacecraft``, ``unicycle``, ``arm_testbed``, ``rotor``. The plant classes of the paper's examples and the testbed
-are public names here, imported on first use (``geosmc.systems`` itself imports no kit)."""
-
-_PLANTS = {"Spacecraft": "spacecraft", "Unicycle": "unicycle", "ArmTestbed": "arm_testbed"}
-
-__all__ = list(_PLANTS)
+"""The system kits (geosmc.systems.kit: the protocol, the registry, entry-point discovery), one folder per system.
+The plant classes the kits export here (``SystemKit.moved["geosmc.systems"]``: the paper's ``Spacecraft`` and
+``Unicycle``, the testbed's ``ArmTestbed``) are imported on first use (``geosmc.systems`` itself imports no kit)."""
 
 
 def __getattr__(name):
-    if name in _PLANTS:
-        import importlib
+    import importlib.util
 
-        return getattr(importlib.import_module(f".{_PLANTS[name]}", __name__), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    if importlib.util.find_spec(f"{__name__}.{name}") is not None:  # a submodule (``from geosmc.systems import kit``)
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    from .kit import moved
+
+    return moved(__name__, name)

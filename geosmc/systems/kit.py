@@ -290,12 +290,6 @@ class SystemKit:
         raise KitError(f"system {self.name!r}: compare's FMU backend has no controller FMU for "
                        f"{type(law).__name__}; use --backend python")
 
-    def reference_fmu_of(self, reference):
-        raise KitError(f"system {self.name!r}: compare's FMU backend has no reference FMU; use --backend python")
-
-    def compare_fmu_loop(self, sc, ctl, x0, inputs):
-        raise KitError(f"system {self.name!r}: compare's FMU backend is not wired; use --backend python")
-
     # -- campaigns (geosmc.campaign) ------------------------------------------------------------------------------
     campaign_metric_names: tuple = ()  # the row's metric columns after the shared ones
     campaign_metric_labels: dict = {}  # metric column -> its label (unit) in the controllers' report

@@ -41,6 +41,7 @@ class HeldPosition:
 
 class ArmTestbedKit(SystemKit):
     name = "arm_testbed"
+    moved = {"geosmc.systems": "geosmc.systems.arm_testbed"}  # ArmTestbed, as before the kit
     title = "two-link arm on a translating base, (R², +) with a shape-dependent metric (testbed, not in the paper)"
     builtin_specs = (SPEC,)
     fmu_roles = {}

@@ -97,7 +97,7 @@ def simulate_fmu(spec, fmu_dir, loop: str = "auto", *, sim=None, n_out="spec", s
     series["R"] = np.array([rotation_z(rotation(t)).reshape(9) for t in series["theta"]])
     ref = MODELS[0]
     series.update(reference_series(s[f"{ref}.theta_d"], s[f"{ref}.omega_d"], s[f"{ref}.omega_d_dot"]))
-    raw.series = series
+    raw.records, raw.series = raw.series, series
     raw.meta.update({"system": "PlanarRotor", "scenario": getattr(spec, "name", "rotor"),
                      "params": {"J": spec["plant"]["J"], "Js": spec["plant"]["Js"]},
                      "gains": {"lambda": spec["controller"]["lambda"], "k_s": spec["controller"]["k_s"],

@@ -153,7 +153,7 @@ def spacecraft_fmu(mode: str | None = None, t_end: float = 200.0, h: float = 1e-
         series[k] = plant[k]
     for k in ("R_d", "Omega_d", "Omega_d_dot"):
         series[k] = ref[k]
-    raw.series = series
+    raw.records, raw.series = raw.series, series
     raw.meta.update({"system": "Spacecraft", "scenario": f"spacecraft_{p.mode}", "params": {"J": J.tolist(),
                      "Js": list(Js)}, "reference": refp, "q0": list(p.q0), "Omega0": list(p.Omega0),
                      "phi_dot0": list(p.phi_dot0), "phi_dot_max": p.phi_dot_max, "h_int": h_int,

@@ -11,7 +11,8 @@ class SpacecraftKit(FolderCampaign, SystemKit):
     title = "rigid spacecraft with three reaction wheels, SO(3) × T³ (Section 5.1)"
     builtin_specs = ("spacecraft_slew", "spacecraft_track", "spacecraft_almost_global", "spacecraft_robust")
     fmu_roles = {"reference": "AttitudeReference", "controller": "SpacecraftSMC", "plant": "Spacecraft3RW"}
-    moved = {"geosmc.cosim": "geosmc.systems.spacecraft.fmu", "geosmc.cosim.scenarios": "geosmc.systems.spacecraft.fmu",
+    moved = {"geosmc.systems": "geosmc.systems.spacecraft",
+             "geosmc.cosim": "geosmc.systems.spacecraft.fmu", "geosmc.cosim.scenarios": "geosmc.systems.spacecraft.fmu",
              "geosmc.scenarios.twins": "geosmc.systems.spacecraft.twin",
              "geosmc.scenarios": "geosmc.systems.spacecraft.scenario",
              "geosmc.scenarios.spacecraft": "geosmc.systems.spacecraft.scenario",
@@ -196,51 +197,6 @@ class SpacecraftKit(FolderCampaign, SystemKit):
             g = law.gains
             return "SpacecraftQuaternionSMC", dict(base, k=g.k, G=g.G, epsilon=g.epsilon)
         raise ValueError(f"fmu backend: no controller FMU for {type(law).__name__} on {self.name}")
-
-    def reference_fmu_of(self, r):
-        """(reference FMU, parameters) of the Python reference object ``r``."""
-        import numpy as np
-
-        from ...lie import SO3
-        from ...references import ConstantAttitude, MultiAxisTracking, RestToRestSlew
-
-        if isinstance(r, ConstantAttitude):  # a slew to R_d that ended before t = 0 (as geosmc.spec does)
-            w = SO3.log(np.asarray(r.R_d, float))
-            ang = float(np.linalg.norm(w))
-            axis = (w / ang).tolist() if ang > 0 else [0.0, 0.0, 1.0]
-            return "AttitudeReference", {"mode": 1, "axis": axis, "angle": ang, "t0": -1.0, "T": 1.0}
-        if isinstance(r, RestToRestSlew):
-            return "AttitudeReference", {"mode": 1, "axis": list(r.axis), "angle": r.angle, "t0": r.t0, "T": r.T}
-        if isinstance(r, MultiAxisTracking):
-            return "AttitudeReference", {"mode": 2, "amp": list(r.amp), "freq": list(r.freq)}
-        raise ValueError(f"fmu backend: no reference FMU for {type(r).__name__} (slew, track only)")
-
-    def compare_fmu_loop(self, sc, ctl, x0, inputs):
-        """(plant FMU, its parameters, connections, robustness parameters, extra instances) of compare's loop."""
-        from .fmu import spacecraft_connections, spacecraft_robustness_parameters
-        from ...lie import SO3
-
-        S = sc.system if sc.plant is None else sc.plant  # the true plant
-        # the spec's own q0 and Ω₀ when it has them (what geosmc simulate and a campaign pass the plant FMU; the
-        # round trip through R₀ and the momentum moves them by an ulp)
-        ini = sc.spec.get("initial", {}) if isinstance(sc.spec, dict) else {}
-        q0 = list(ini["q0"]) if "q0" in ini else list(SO3.to_quaternion(x0.g0))
-        Om0 = list(ini["Omega0"]) if "Omega0" in ini else list(S.body_velocity(None, x0.rdot0, x0.p0))
-        ppar = {"J": S.J.reshape(9), "Js": list(S.Js), "q0": q0, "Omega0": Om0,
-                "phi_dot0": list(x0.rdot0), "tau_max": sc.tau_max, "phi_dot_max": sc.phi_dot_max, "h_int": sc.h_int}
-        sensor = inputs.get("sensor")
-        conns = spacecraft_connections(ctl, sensor is not None)
-        extra = spacecraft_robustness_parameters(inputs.get("environment"), sensor, sc.h)
-        return "Spacecraft3RW", ppar, conns, extra, (["AttitudeSensor"] if sensor is not None else [])
-
-    def compare_fmu_outputs(self, ser, plant, ref, ctl, instances):
-        """(ṙ, ‖I − g_e‖_F) series of compare's FMU loop (the true attitude's error)."""
-        import numpy as np
-
-        rdot = ser(plant, "phi_dot", 3)
-        R = ser(plant, "R", 9).reshape(-1, 3, 3)
-        Rd = ser(ref, "R_d", 9).reshape(-1, 3, 3)
-        return rdot, np.linalg.norm(np.eye(3) - np.einsum("nji,njk->nik", Rd, R), axis=(1, 2))
 
     # -- the FMU loop ---------------------------------------------------------------------------------------------
     sensor_keys = ("attitude_noise", "rate_noise")

@@ -166,7 +166,7 @@ def unicycle_fmu(t_end: float = 200.0, h: float = 1e-3, gains=None, *, problem: 
         series["pose_error_fro_measured"] = series["pose_error_fro"]
         series["pose_error_fro"] = pose_error_fro(plant["x"], plant["y"], plant["theta"], ref["x_d"], ref["y_d"],
                                                   ref["theta_d"])
-    raw.series = series
+    raw.records, raw.series = raw.series, series
     raw.meta.update({"system": "Unicycle", "scenario": "unicycle_lemniscate", "params": par, "lemniscate": lem,
                      "x0": list(x0), "h_int": h_int, "tau_max": p.tau_max, "sensor": sensor,
                      "gains": {"lambda": g["lambda"], "k_s": g["k_s"], "tau_max": 0.0}, "controller": p.controller,

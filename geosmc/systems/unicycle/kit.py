@@ -10,7 +10,8 @@ class UnicycleKit(FolderCampaign, SystemKit):
     title = "unicycle on SE(2) × T², nonholonomic (Section 5.2)"
     builtin_specs = ("unicycle", "unicycle_grid", "unicycle_robust")
     fmu_roles = {"reference": "Lemniscate", "controller": "UnicycleSMC", "plant": "Unicycle"}
-    moved = {"geosmc.cosim": "geosmc.systems.unicycle.fmu", "geosmc.cosim.scenarios": "geosmc.systems.unicycle.fmu",
+    moved = {"geosmc.systems": "geosmc.systems.unicycle",
+             "geosmc.cosim": "geosmc.systems.unicycle.fmu", "geosmc.cosim.scenarios": "geosmc.systems.unicycle.fmu",
              "geosmc.cosim.libcosim": "geosmc.systems.unicycle.libcosim",
              "geosmc.scenarios.twins": "geosmc.systems.unicycle.twin",
              "geosmc.scenarios": "geosmc.systems.unicycle.scenario",
@@ -199,44 +200,6 @@ class UnicycleKit(FolderCampaign, SystemKit):
         if isinstance(law, SamsonTracking):
             return "UnicycleSamson", dict(base, zeta=g.zeta, b=g.b, **inner)
         raise ValueError(f"fmu backend: no controller FMU for {type(law).__name__} on {self.name}")
-
-    def reference_fmu_of(self, r):
-        """(reference FMU, parameters) of the Python reference object ``r``."""
-        from ...references import Lemniscate
-
-        if isinstance(r, Lemniscate):
-            return "Lemniscate", {"a_x": r.a_x, "w_x": r.w_x, "a_y": r.a_y, "w_y": r.w_y}
-        raise ValueError(f"fmu backend: no reference FMU for {type(r).__name__} (lemniscate only)")
-
-    def compare_fmu_loop(self, sc, ctl, x0, inputs):
-        """(plant FMU, its parameters, connections, robustness parameters, extra instances) of compare's loop."""
-        import numpy as np
-
-        from .fmu import unicycle_connections, unicycle_robustness_parameters
-        from ...lie import SE2
-
-        if np.any(x0.rdot0) or np.any(x0.r0):
-            raise ValueError("fmu backend: the Unicycle FMU starts at sigma = sigma_dot = 0")
-        if sc.tau_max > 0:  # a limit the controller knows; the plant's own (plant.tau_max) is a robustness input
-            raise ValueError("fmu backend: the unicycle's controllers know no torque limit here (Scenario.tau_max "
-                             "must be 0; plant.tau_max is the plant's, a robustness input)")
-        xx, yy, th = SE2.to_pose(x0.g0)
-        ppar = dict(sc.system.params(), x0=xx, y0=yy, theta0=th, h_int=sc.h_int)
-        sensor = inputs.get("sensor")
-        conns = unicycle_connections(ctl, sensor is not None)
-        extra = unicycle_robustness_parameters(inputs.get("tau_max", 0.0), sensor, sc.h)
-        return "Unicycle", ppar, conns, extra, (["PoseSensor"] if sensor is not None else [])
-
-    def compare_fmu_outputs(self, ser, plant, ref, ctl, instances):
-        """(ṙ, ‖I − g_e‖_F) series of compare's FMU loop (with a sensor: the true pose's error, not the measured)."""
-        rdot = ser(plant, "sigma_dot", 2)
-        err = ser(ctl, "pose_error_fro", 0)[:, 0]
-        if "PoseSensor" in instances:  # the controller's error is the measured pose's: the metrics need the true one
-            from .plant import pose_error_fro
-
-            err = pose_error_fro(*(ser(plant, v, 0)[:, 0] for v in ("x", "y", "theta")),
-                                 *(ser(ref, v, 0)[:, 0] for v in ("x_d", "y_d", "theta_d")))
-        return rdot, err
 
     # -- the FMU loop ---------------------------------------------------------------------------------------------
     sensor_keys = ("pose_noise", "heading_noise")
