@@ -21,10 +21,10 @@ RATE_RTOL = 1e-9  # relative tolerance of the "measured ≥ bound" comparison (t
 
 def spacecraft_inertias() -> dict:
     """The report's hub inertias (kg m²): the project's HR16 spacecraft, a diagonal and a non-diagonal SPD one."""
-    from geosmc.systems.spacecraft import J_DEFAULT
+    from geosmc.systems import Spacecraft
 
     return {
-        "project (HR16 wheels)": np.asarray(J_DEFAULT, float),
+        "project (HR16 wheels)": np.asarray(Spacecraft().J, float),  # the default hub inertia
         "diag(1,2,3)·10": np.diag([10.0, 20.0, 30.0]),
         "non-diagonal SPD": np.array([[12.0, 1.5, -0.8], [1.5, 9.0, 0.6], [-0.8, 0.6, 7.0]]),
     }
@@ -84,9 +84,9 @@ def spacecraft_time_domain(sys, t_end: float, amplitude: float = 1e-3, reference
 
 def analyze_spacecraft(J, Js=None, lambda_=0.01, k_s=0.02, *, y_info=None, gradient_sign: float = 1.0,
                        time_domain: bool = True, label: str = "") -> dict:
-    from geosmc.systems.spacecraft import JS_DEFAULT, Spacecraft
+    from geosmc.systems import Spacecraft
 
-    sc = Spacecraft(J, JS_DEFAULT if Js is None else Js)  # Js None: the project's HR16 wheels
+    sc = Spacecraft(J) if Js is None else Spacecraft(J, Js)  # Js None: the project's HR16 wheels
     y_info = y_info or so3_y_inf()
     sys = spacecraft_closed_loop(sc, lambda_, k_s, gradient_sign=gradient_sign)
     ss_num = linearize_numerical(sys)
@@ -152,7 +152,7 @@ def analyze_unicycle(params=None, gains=None, *, quick: bool = False, progress: 
         raise ValueError(f"kind: 'paper' or 'smooth_smc', got {kind!r}")
     params = dict(PAPER_PLANT if params is None else params)
     gains = dict(UNICYCLE_GAINS if gains is None else gains)
-    from geosmc.systems.unicycle import Unicycle
+    from geosmc.systems import Unicycle
 
     uni = Unicycle(**params)
     g = gains

@@ -44,12 +44,14 @@ def _resolve(module: str, is_pkg: bool, node) -> list:
     return out
 
 
-def _graph():
+def _graph(all_levels: bool = False):
+    """{node: {(imported node, module, target)}} from module-level imports (``all_levels``: every import
+    statement, those inside functions included)."""
     known = {name for name, _, _ in _modules()}
     edges = {}
     for name, path, is_pkg in _modules():
         tree = ast.parse(path.read_text())
-        for stmt in tree.body:  # module level only (also inside top-level if/try blocks)
+        for stmt in (list(ast.walk(tree)) if all_levels else tree.body):  # module level: also top-level if/try
             stack = [stmt]
             while stack:
                 n = stack.pop()
@@ -59,7 +61,7 @@ def _graph():
                             a, b = _node(name), _node(t)
                             if a != b:
                                 edges.setdefault(a, set()).add((b, name, t))
-                elif isinstance(n, (ast.If, ast.Try)):
+                elif isinstance(n, (ast.If, ast.Try)) and not all_levels:
                     stack.extend(n.body + getattr(n, "orelse", []) + [h for x in getattr(n, "handlers", [])
                                                                      for h in x.body])
     return edges
@@ -104,3 +106,12 @@ def test_generic_packages_never_import_a_kit_at_module_level():
     kits = {f"geosmc.systems.{d.name}" for d in (ROOT / "systems").iterdir() if (d / "kit.py").is_file()}
     bad = [(a, m, t) for a, es in edges.items() if a not in kits for b, m, t in es if b in kits]
     assert not bad, bad
+
+
+def test_generic_packages_never_import_a_kit_even_inside_functions():
+    """Shared code reaches a system only through the registry (geosmc.systems.kit: ``get``, ``kits``, ``moved``):
+    not one import statement of a generic module, at any level, names a kit's module."""
+    edges = _graph(all_levels=True)
+    kits = {f"geosmc.systems.{d.name}" for d in (ROOT / "systems").iterdir() if (d / "kit.py").is_file()}
+    bad = sorted(f"{m} imports {t}" for a, es in edges.items() if a not in kits for b, m, t in es if b in kits)
+    assert not bad, "\n".join(bad)
