@@ -100,3 +100,15 @@ def generic_case(spec, law, r0=None, label: str = "") -> dict:
             "measured_rate": lin["measured_rate"], "bound_state_rate": None, "momentum_leak": lin["momentum_leak"],
             "verdict": "stable" if stable else "unstable",
             "reason": "generic linearization at the identity (analysis.generic_linear); no Lyapunov bound declared"}
+
+
+def default_case(kit, spec) -> dict:
+    """The report case of a kit that gives none (``SystemKit.analysis_case`` returns None): for an unconstrained
+    system the generic linearization at the identity at the spec's initial shape (:func:`generic_case`); for a
+    constrained one a one-line ``not_linearizable`` verdict."""
+    if not kit.constrained:
+        b = kit.build(spec)
+        return generic_case(spec, b.law, r0=b.initial.r0)
+    return {"name": spec.name, "system": kit.name, "verdict": "not_linearizable",
+            "reason": f"system {kit.name!r} is constrained and declares no directional test "
+                      f"(SystemKit.analysis_case)"}

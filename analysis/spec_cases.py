@@ -19,7 +19,12 @@ def case_from_spec(spec, *, quick: bool = True, progress: bool = False) -> dict:
     if is_baseline(c["kind"]):  # the bounds are the geometric laws' (Thm 3.3 / 4.2), not a baseline's
         raise SpecError(f"controller.kind: the report analyses the geometric laws (geometric_smc, smooth_smc), got "
                         f"{c['kind']!r}; compare a baseline with `geosmc compare`")
-    case = kit.get(spec.kind).analysis_case(spec, quick=quick, progress=progress)
+    k = kit.get(spec.kind)
+    case = k.analysis_case(spec, quick=quick, progress=progress)
+    if case is None:  # the kit leaves it to the default for its kind of system
+        from .generic_linear import default_case
+
+        case = default_case(k, spec)
     case.setdefault("label", spec.name)
     case.setdefault("measured_rate", None)
     case.setdefault("bound_state_rate", None)

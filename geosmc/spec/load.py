@@ -190,6 +190,7 @@ def parse_override(item: str) -> tuple:
 def resolve(name: str, source: str, doc: dict, overrides: list, *, prior=()) -> Spec:
     """Apply ``overrides`` to the tables ``doc`` and validate; ``prior`` (overrides already contained in ``doc``) is
     only recorded."""
+    from . import campaign as _campaign  # (campaign imports this module's check_table)
     from ..systems import kit as _kit
 
     if not isinstance(doc, dict):
@@ -229,7 +230,7 @@ def resolve(name: str, source: str, doc: dict, overrides: list, *, prior=()) -> 
         raise SpecError(str(exc)) from None
     data = kit.validate(doc)
     data["system"] = {"kind": kind}
-    data["campaign"] = kit.validate_campaign(doc["campaign"], data)
+    data["campaign"] = _campaign.validate(kind, doc["campaign"], data["plant"])  # the kit's campaign_schema
     data = {t: data[t] for t in TABLES}
     return Spec(name=name, source=source, data=data, overrides=list(prior) + list(overrides))
 

@@ -142,13 +142,6 @@ class SystemKit:
     def check_campaign(self, out: dict, given: dict, plant: dict | None) -> None:
         """Rules across [campaign] keys (raise SpecError naming the key)."""
 
-    def validate_campaign(self, table: dict, data: dict) -> dict:
-        """The spec's [campaign] table validated (geosmc.spec.campaign.validate; without a ``campaign_schema`` only
-        an empty table is accepted)."""
-        from ..spec import campaign
-
-        return campaign.validate(self.name, table, data["plant"])
-
     # -- building and running -----------------------------------------------------------------------------------
     def build(self, spec) -> Built:
         """The plant, law, reference and initial state of ``spec`` (the only place a law is constructed)."""
@@ -183,18 +176,9 @@ class SystemKit:
         raise KitError(f"system {self.name!r} has no FMUs")
 
     def cosim(self, fmu_dir, controller: str | None = None, sensor: bool = False, loop: str = "auto"):
-        """The loop as a not yet opened ``geosmc.cosim.CoSimulation`` (reference, controller, plant[, sensor])."""
-        from pathlib import Path
-
-        from ..cosim.master import CoSimulation
-
-        if not self.fmu_roles:
-            raise KitError(f"system {self.name!r} has no FMUs")
-        names = [controller or m if r == "controller" else m for r, m in self.fmu_roles.items()]
-        if sensor:
-            names.append(self.sensor_fmu)
-        return CoSimulation({n: str(Path(fmu_dir) / f"{n}.fmu") for n in names},
-                            self.fmu_connections(controller, sensor), loop=loop)
+        """The loop as a not yet opened ``geosmc.cosim.CoSimulation`` (reference, controller, plant[, sensor];
+        ``controller``: another controller FMU in the kit's own's place; ``sensor``: through the sensor FMU)."""
+        raise KitError(f"system {self.name!r} has no FMUs")
 
     def robustness(self, spec) -> dict:
         """The robustness inputs the spec turns on (what the plant has and the law does not know: disturbances,
@@ -341,18 +325,12 @@ class SystemKit:
         raise KitError(f"system {self.name!r}: no FMU linearization chart (--from-fmus)")
 
     # -- analysis -----------------------------------------------------------------------------------------------
-    def analysis_case(self, spec, quick: bool = True, progress: bool = False) -> dict:
-        """The report case of ``spec`` (poles, rates, bounds, verdict). Default: for an unconstrained system the
-        generic linearization at the identity (geosmc.analysis.generic_linear, at the spec's initial shape); for a
-        constrained one a one-line ``not_linearizable`` verdict (a kit overrides this with its directional test)."""
-        if not self.constrained:
-            from ..analysis.generic_linear import generic_case
-
-            b = self.build(spec)
-            return generic_case(spec, b.law, r0=b.initial.r0)
-        return {"name": spec.name, "system": self.name, "verdict": "not_linearizable",
-                "reason": f"system {self.name!r} is constrained and declares no directional test "
-                          f"(SystemKit.analysis_case)"}
+    def analysis_case(self, spec, quick: bool = True, progress: bool = False) -> dict | None:
+        """The report case of ``spec`` (poles, rates, bounds, verdict), or None for the default
+        (geosmc.analysis.spec_cases: for an unconstrained system the generic linearization at the identity,
+        geosmc.analysis.generic_linear, at the spec's initial shape; for a constrained one a one-line
+        ``not_linearizable`` verdict; a kit overrides this with its own case or directional test)."""
+        return None
 
     def __repr__(self) -> str:
         return f"<SystemKit {self.name!r}>"

@@ -175,6 +175,15 @@ class RotorKit(SystemKit):
             raise KitError(f"system 'rotor': simulate_fmu takes sim, n_out, stride only, got {', '.join(sorted(extra))}")
         return simulate_fmu(spec, fmu_dir, **kw)
 
+    def cosim(self, fmu_dir, controller=None, sensor=False, loop="auto"):
+        """AngleReference → RotorSMC ⇄ PlanarRotor as a not yet opened CoSimulation (no other controller FMU and
+        no sensor FMU: the rotor has neither)."""
+        from .fmu import cosimulation
+
+        if controller not in (None, self.controller_fmu) or sensor:
+            raise KitError(f"system 'rotor': its FMU loop has no {'sensor' if sensor else controller} FMU")
+        return cosimulation(fmu_dir, loop)
+
     def fmu_connections(self, controller=None, sensor=False) -> list:
         """The loop's connections [("Src.var", "Dst.var"), …], derived from the models' port names."""
         from .fmu import connections
