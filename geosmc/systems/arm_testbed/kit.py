@@ -94,21 +94,19 @@ class ArmTestbedKit(SystemKit):
 
     def build(self, spec) -> Built:
         """Plant ``ArmTestbed(a, b, c, I_lock, A)``, the Thm 3.3 law with ξ_u = x, the held or moving base target."""
-        from ...control import SlidingModeGains, SlidingModeTracking
-        from ...kinematic import RnLinearController
         from ...simulate.simulator import InitialState
         from .plant import ArmTestbed
 
         p, c, r, ini = spec["plant"], spec["controller"], spec["reference"], spec["initial"]
         plant = ArmTestbed(p["a"], p["b"], p["c"], p["I_lock"], p["A"])
-        law = SlidingModeTracking(plant, RnLinearController(2), SlidingModeGains(c["lambda"], c["k_s"]))
+        law = self.build_law(plant, c)
         ref = HeldPosition(plant.group, r["x"], r.get("v", (0.0, 0.0)))
         x0 = InitialState(plant.group.from_vector(ini["x0"]), np.asarray(ini["r0"], float),
                           np.asarray(ini["r_dot0"], float), np.asarray(ini["p0"], float))
         return Built(plant=plant, law=law, reference=ref, initial=x0)
 
     def build_law(self, model, gains, tau_max=0.0):
-        """The Thm 3.3 law with ξ_u = x on ``model`` (geosmc compare)."""
+        """The Thm 3.3 law with ξ_u = x on ``model``: the only place the kit constructs it (``build``, compare)."""
         from ...control import SlidingModeGains, SlidingModeTracking
         from ...kinematic import RnLinearController
 

@@ -110,20 +110,20 @@ class RotorKit(SystemKit):
     def build(self, spec) -> Built:
         """Plant ``PlanarRotor(J, Js)``, the Thm 3.3 law (eq. TckCtrl) on ``SO2LogController``, the reference, the
         initial state (g₀ = R(θ₀), φ₀ = 0, φ̇₀, p₀ = (J + J_s)Ω₀ + J_s φ̇₀) and the torque limit."""
-        from ...control import SlidingModeGains, SlidingModeTracking
         from ...simulate.simulator import InitialState
-        from .so2 import SO2, SO2LogController
+        from .so2 import SO2
 
         p, c, ini = spec["plant"], spec["controller"], spec["initial"]
         plant = self.plant(spec)
-        law = SlidingModeTracking(plant, SO2LogController(), SlidingModeGains(c["lambda"], c["k_s"], p["tau_max"]))
+        law = self.build_law(plant, c, p["tau_max"])
         x0 = InitialState(SO2.exp([ini["theta0"]]), np.zeros(1), np.array([ini["phi_dot0"]], float),
                           plant.momentum(ini["Omega0"], ini["phi_dot0"]))
         return Built(plant=plant, law=law, reference=self.reference(spec), initial=x0,
                      actuator=torque_limit(p["tau_max"]))
 
     def build_law(self, model, gains, tau_max=0.0):
-        """The Thm 3.3 law on ``model`` with SO2LogController and the spec's λ, k_s (compare)."""
+        """The Thm 3.3 law on ``model`` with SO2LogController and the spec's λ, k_s (N m torque limit ``tau_max``):
+        the only place the kit constructs it (``build`` and compare)."""
         from ...control import SlidingModeGains, SlidingModeTracking
         from .so2 import SO2LogController
 

@@ -76,8 +76,6 @@ class SpacecraftKit(FolderCampaign, SystemKit):
     def build(self, spec) -> Built:
         """Plant ``Spacecraft(J, Js)``, the law (geometric SMC on SO3LogController, or the spec's baseline), the
         reference, the initial state and the wheels' limits."""
-        from ...control import SlidingModeGains, SlidingModeTracking
-        from ...kinematic import SO3LogController
         from ...spec import baselines
 
         S = self._schema()
@@ -87,8 +85,7 @@ class SpacecraftKit(FolderCampaign, SystemKit):
             law = baselines.controller_law(spec)[0]
         else:
             model = S.controller_model(spec) or plant
-            law = SlidingModeTracking(model, SO3LogController(),
-                                      SlidingModeGains(c["lambda"], c["k_s"], spec["plant"]["tau_max"]))
+            law = self.build_law(model, c, spec["plant"]["tau_max"])
         return Built(plant=plant, law=law, reference=S.reference(spec), initial=S.initial_state(spec, plant),
                      actuator=S.actuator(spec))
 
@@ -140,6 +137,8 @@ class SpacecraftKit(FolderCampaign, SystemKit):
         return wheel_actuator(tau_max, phi_dot_max)
 
     def build_law(self, model, gains, tau_max=0.0):
+        """The Thm 3.3 law (eq. TckCtrl) on SO3LogController with ``gains`` λ, k_s (1/s) and the torque limit
+        ``tau_max`` (N m): the only place the kit constructs it (``build``, the twin, the continuous run, compare)."""
         from ...control import SlidingModeGains, SlidingModeTracking
         from ...kinematic import SO3LogController
 

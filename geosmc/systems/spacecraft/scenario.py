@@ -6,12 +6,11 @@ from __future__ import annotations
 
 __all__ = ["spacecraft_scenario", "continuous"]
 
-from ...control import SlidingModeGains, SlidingModeTracking
-from ...kinematic import SO3LogController
 from ...references import MultiAxisTracking, RestToRestSlew
 from ...simulate.simulator import InitialState, simulate
 from ...spec import load_spec, simulate_spec
 from . import schema as sc_spec
+from .kit import KIT
 from .plant import Spacecraft, wheel_actuator
 
 
@@ -37,7 +36,7 @@ def continuous(spec, **kw):
     """The spec's geometric SMC in continuous time (LSODA; ``simulate`` keywords ``kw``), margins in meta."""
     p, c, r = spec["plant"], spec["controller"], sc_spec.reference_parameters(spec)
     sc = Spacecraft(p["J"], p["Js"])
-    law = SlidingModeTracking(sc, SO3LogController(), SlidingModeGains(c["lambda"], c["k_s"], p["tau_max"]))
+    law = KIT.build_law(sc, c, p["tau_max"])
     ref = (RestToRestSlew(tuple(r["axis"]), r["angle"], r["t0"], r["T"]) if r["mode"] == "slew"
            else MultiAxisTracking(tuple(r["amp"]), tuple(r["freq"])))
     ini = spec["initial"]

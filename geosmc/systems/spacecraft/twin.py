@@ -7,11 +7,10 @@ __all__ = ["spacecraft_python", "spacecraft_robustness", "SpacecraftProblem"]
 
 import numpy as np
 
-from ...control import SlidingModeGains, SlidingModeTracking
-from ...kinematic import SO3LogController
 from ...lie import SO3
 from ...references import MultiAxisTracking, RestToRestSlew
 from ...simulate.simulator import InitialState, simulate
+from .kit import KIT
 from .plant import AttitudeSensorNoise, Spacecraft, SpacecraftEnvironment, tracking_errors, wheel_actuator
 from .problem import SpacecraftProblem, _defaults, _env_key, problem_of
 
@@ -53,7 +52,7 @@ def spacecraft_python(mode: str | None = None, t_end: float = 20.0, h: float = 1
     sc = Spacecraft(J, Js)
     if law is None:
         model = sc if p.J_model is None else Spacecraft(p.J_model, Js)
-        law = SlidingModeTracking(model, SO3LogController(), SlidingModeGains(p.lambda_, p.k_s, p.tau_max))
+        law = KIT.build_law(model, {"lambda": p.lambda_, "k_s": p.k_s}, p.tau_max)
     else:
         model = law.system
     if p.mode == "slew":

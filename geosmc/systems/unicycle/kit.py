@@ -72,7 +72,6 @@ class UnicycleKit(FolderCampaign, SystemKit):
     def build(self, spec) -> Built:
         """Plant ``Unicycle(mu, J_R, J_sigma, rho, d)``, the Thm 4.2 law on the kind's SE(2) kinematic controller (or
         the spec's baseline), the reference and the initial state."""
-        from ...control import SlidingModeGains, SlidingModeTracking
         from ...spec import baselines
 
         S = self._schema()
@@ -81,8 +80,7 @@ class UnicycleKit(FolderCampaign, SystemKit):
         if baselines.is_baseline(c["kind"]):
             law = baselines.controller_law(spec)[0]
         else:
-            law = SlidingModeTracking(plant, S.kinematic_controller(c["kind"], c),
-                                      SlidingModeGains(c["lambda"], c["k_s"]))
+            law = self.build_law(plant, c, kind=c["kind"])
         return Built(plant=plant, law=law, reference=S.reference(spec), initial=S.initial_state(spec))
 
     def simulate_python(self, spec, **kw):
@@ -124,11 +122,13 @@ class UnicycleKit(FolderCampaign, SystemKit):
 
         return unicycle_robustness(plant, model, h, **inputs)
 
-    def build_law(self, model, gains, tau_max=0.0):
+    def build_law(self, model, gains, tau_max=0.0, kind="geometric_smc"):
+        """The Thm 4.2 law on the SE(2) kinematic controller of controller kind ``kind`` (the paper's, or
+        smooth_smc) with the spec-named ``gains`` and the torque limit ``tau_max`` (N m): the only place the kit
+        constructs it (``build``, the twin, the paper run, compare)."""
         from ...control import SlidingModeGains, SlidingModeTracking
-        from ...kinematic import SE2LogController
 
-        return SlidingModeTracking(model, SE2LogController(gains["k_b"], gains["k_1"], gains["k_2"]),
+        return SlidingModeTracking(model, self._schema().kinematic_controller(kind, gains),
                                    SlidingModeGains(gains["lambda"], gains["k_s"], tau_max))
 
     def compare_law(self, model, geometric, tau_max, scenario):

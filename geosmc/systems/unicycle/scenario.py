@@ -5,12 +5,12 @@ __all__ = ["paper_unicycle", "paper_law", "paper_initial_state"]
 
 import numpy as np
 
-from ...control import SlidingModeGains, SlidingModeTracking
-from ...kinematic import SE2LogController
+from ...control import SlidingModeTracking
 from ...lie import SE2
 from ...simulate.simulator import InitialState, simulate
 from ...spec import load_spec
 from . import schema as unicycle_spec
+from .kit import KIT
 from .plant import Unicycle
 
 
@@ -18,8 +18,7 @@ def paper_law(params=None, gains=None) -> SlidingModeTracking:
     s = load_spec("unicycle")
     p = dict(unicycle_spec.plant_parameters(s), **(params or {}))
     g = dict(unicycle_spec.gains(s), **(gains or {}))
-    return SlidingModeTracking(Unicycle(**p), SE2LogController(g["k_b"], g["k_1"], g["k_2"]),
-                               SlidingModeGains(g["lambda"], g["k_s"]))
+    return KIT.build_law(Unicycle(**p), g)
 
 
 def paper_initial_state() -> InitialState:

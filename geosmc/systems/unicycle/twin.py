@@ -7,11 +7,11 @@ __all__ = ["unicycle_python", "unicycle_robustness", "UnicycleProblem"]
 
 import numpy as np
 
-from ...control import SlidingModeGains, SlidingModeTracking
 from ...lie import SE2
 from ...references import Lemniscate
 from ...simulate.simulator import InitialState, simulate
 from .defaults import paper_defaults, unicycle_gains
+from .kit import KIT
 from .plant import PoseSensorNoise, Unicycle, pose_error_fro, wheel_torque_limit
 from .problem import UnicycleProblem, problem_of
 
@@ -47,8 +47,6 @@ def unicycle_python(t_end: float = 20.0, h: float = 1e-3, gains=None, *, problem
         With a sensor ``pose_error_fro`` is the true pose's error and ``pose_error_fro_measured`` the law's, as in
         ``unicycle_fmu``.
     """
-    from .schema import kinematic_controller
-
     if gains is not None:
         fields["gains"] = gains
     p = problem_of(problem, fields)
@@ -56,8 +54,7 @@ def unicycle_python(t_end: float = 20.0, h: float = 1e-3, gains=None, *, problem
     g = unicycle_gains(p.controller, p.gains)
     if law is None:
         uni = Unicycle(**dict(p0, **(p.params or {})))
-        law = SlidingModeTracking(uni, kinematic_controller(p.controller, g),
-                                  SlidingModeGains(g["lambda"], g["k_s"]))
+        law = KIT.build_law(uni, g, kind=p.controller)
     else:
         uni = law.system  # the plant is the law's model (the unicycle has no model-mismatch input)
     ref = Lemniscate(**dict(l0, **(p.lemniscate or {}))) if reference is None else reference
