@@ -43,9 +43,11 @@ def check_cases(cases: list, min_rate: float | None = None) -> list:
             fails.append(f"{name}: verdict violated (measured rate {c['measured_rate']:.6g} 1/s < bound "
                          f"{c['bound_state_rate']:.6g} 1/s)")
         rate = c.get("measured_rate")
-        if min_rate is not None and (rate is None or not rate >= min_rate):
-            fails.append(f"{name}: measured local rate {rate if rate is None else format(rate, '.6g')} 1/s "
-                         f"< --min-rate {min_rate:g} 1/s")
+        if min_rate is not None and rate is None:
+            fails.append(f"{name}: no measured local rate to hold to --min-rate {min_rate:g} 1/s (verdict "
+                         f"{c.get('verdict')}" + (f": {c['reason']}" if c.get("reason") else "") + ")")
+        elif min_rate is not None and not rate >= min_rate:
+            fails.append(f"{name}: measured local rate {format(rate, '.6g')} 1/s < --min-rate {min_rate:g} 1/s")
     return fails
 
 

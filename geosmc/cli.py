@@ -306,8 +306,12 @@ def cmd_report(args) -> int:
 
         fails = check_cases(cases, args.min_rate) + fmu_fails
         for c in cases:
-            print(f"  {c.get('label', '?')}: verdict {c.get('verdict')}, measured rate "
-                  f"{c.get('measured_rate') if c.get('measured_rate') is None else format(c['measured_rate'], '.6g')} 1/s")
+            rate = c.get("measured_rate")
+            if rate is None:  # no linearization (a constrained system without a directional test): say why
+                print(f"  {c.get('label', '?')}: verdict {c.get('verdict')}"
+                      + (f" ({c['reason']})" if c.get("reason") else "") + ", no measured rate")
+            else:
+                print(f"  {c.get('label', '?')}: verdict {c.get('verdict')}, measured rate {rate:.6g} 1/s")
         if fails:
             print("check failed: " + "; ".join(fails))
             return EXIT_CHECK_FAILED
