@@ -484,6 +484,9 @@ def _add_compare(sub, spec_args) -> None:
 
 def cmd_campaign(args) -> int:
     """geosmc campaign: a Monte-Carlo campaign of a spec's [campaign] table on Dask (geosmc/campaign/)."""
+    from .extras import require
+
+    require("campaign", "geosmc campaign")
     from .campaign import run_campaign
     from .campaign.report import write_report
 
@@ -726,6 +729,7 @@ def main(argv=None) -> int:
     from .runbudget import run_options
     from .scenarios.outdir import OutputError
     from .spec import SpecError
+    from .extras import MissingExtra
     from .systems.kit import KitError
 
     restore = _terminate_as_exit()
@@ -734,7 +738,7 @@ def main(argv=None) -> int:
         with run_options(progress=getattr(args, "progress", args.cmd != "bench"),
                          force=getattr(args, "force", False)):
             return args.func(args)
-    except (CLIError, SpecError, OutputError, KitError) as exc:
+    except (CLIError, SpecError, OutputError, KitError, MissingExtra) as exc:
         print(f"geosmc: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
