@@ -5,7 +5,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 OUT    ?= out
 
-.PHONY: all demo test bench fmus fuzz clean report readme campaign
+.PHONY: all demo test test-fast bench fmus fuzz clean report campaign docs results lint typecheck
 
 all: test
 
@@ -23,17 +23,32 @@ fmus: $(STAMP)
 demo: $(STAMP) fmus
 	$(PY) -m geosmc.cli demo --out $(OUT)
 
+# the whole suite (the slow tests too: what CI runs); `make test-fast` leaves out those marked slow
 test: $(STAMP) fmus
+	$(PY) -m pytest -q -rs tests
+
+test-fast: $(STAMP) fmus
 	$(PY) -m pytest -q -rs -m "not slow" tests
+
+# the documentation site, strict: a warning (a broken cross-reference or include, a bad docstring) fails it;
+# the pages generated from the kits' schemas, the parser and variables.json are written first (docs/generate.py)
+docs: $(STAMP)
+	$(PY) -m sphinx -E -W --keep-going -q -b html docs build/docs
+
+# the measured tables and figures of docs/results (each folder: the commands' JSON + stamp.json), to commit
+results: $(STAMP) fmus
+	$(PY) docs/record_results.py
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+
+typecheck: $(STAMP)
+	$(VENV)/bin/mypy
 
 # every FMU (FMI 2.0 and 3.0) under ASan+UBSan, >= 1e5 random FMI calls each, and a valgrind leak check of
 # the full unicycle and spacecraft closed loops (`make test` runs a short version: tests/fmu/test_fmu_fuzz.py)
 fuzz: $(STAMP) fmus
 	$(PY) fmu_src/fuzz/run.py --calls 100000 --leak-check
-
-# the README's FMU variable tables, generated from fmu_src/*/variables.json (tests/export/test_readme.py checks them)
-readme: $(STAMP)
-	$(PY) -m geosmc.fmus.tables --write README.md
 
 bench: $(STAMP) fmus
 	$(PY) -m geosmc.cli bench --out $(OUT)/bench

@@ -8,7 +8,7 @@ every controller so that the poles are comparable:
 
 The law is evaluated as coded (no hand-derived model), without actuator limits. ``jacobian`` also returns the spread of
 the Jacobian over finite-difference steps: a smooth loop gives a step-independent matrix; the geometric unicycle loop
-(β has no limit at e, README "Where the paper is wrong" 6) does not, and is reported as having no Jacobian.
+(β has no limit at e, docs/errata.md, "Where the paper is wrong" 6) does not, and is reported as having no Jacobian.
 """
 from __future__ import annotations
 

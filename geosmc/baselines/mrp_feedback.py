@@ -4,7 +4,7 @@ integral term as a sampled-data controller state.
 
 Law (Schaub & Junkins' MRP tracking law with reaction wheels, V = ½δωᵀ[I]δω + 2K ln(1 + σᵀσ), V̇ = −δωᵀ[P]δω):
     L_r = −Kσ − [P]δω + [I](ω̇_r − ω × ω_r) + ω × ([I]ω + [G_s]h_s) − [P][K_I]z,    −[G_s]u_s = L_r
-with σ = σ_B/R the MRP of the attitude error R_e = R_dᵀR (shadow set: |σ| ≤ 1), δω = ω − ω_r (body frame),
+with σ = σ_B/R the MRP of the attitude error R_e = R_dᵀR (shadow set: ‖σ‖ ≤ 1), δω = ω − ω_r (body frame),
 [I] = J (hub inertia, wheels' spin inertia excluded, as [I_RW]), [G_s] = I₃, u_s = τ (the wheel motor torques).
 
 Integral term (Schaub & Junkins, Example 8.14 with the integral measure of their nonlinear integral feedback,
@@ -36,7 +36,7 @@ from ._common import MatchedRates, check_inputs, clip, make_diag, spacecraft_rat
 
 
 def mrp_from_quaternion(q) -> np.ndarray:
-    """σ = q₁:₃/(1 + q₀) (scalar-first unit quaternion, either sign), then the shadow-set switch (|σ| ≤ 1)."""
+    """σ = q₁:₃/(1 + q₀) (scalar-first unit quaternion, either sign), then the shadow-set switch (‖σ‖ ≤ 1)."""
     q = np.asarray(q, dtype=float)
     q = q / np.linalg.norm(q)
     if q[0] <= -1.0 + 1e-15:  # q = −1: the identity seen from the other hemisphere

@@ -45,7 +45,7 @@ def default_batch_size(samples: int, workers: int) -> int:
     return max(1, min(DEFAULT_MAX_BATCH, math.ceil(samples / (4 * max(1, workers)))))
 
 
-# The embedded cluster's settings (measured: `geosmc bench --campaign-only`, README "Campaigns"):
+# The embedded cluster's settings (measured: `geosmc bench --campaign-only`, docs/campaigns.md):
 CLUSTER_CONFIG = {
     # worker deaths are handled by the engine (above), not retried by the scheduler
     "distributed.scheduler.allowed-failures": 0,

@@ -239,7 +239,7 @@ def write_csv(rows, path) -> None:
 
 
 def table_markdown(rows) -> str:
-    """The metrics table as Markdown (what the README and the note carry)."""
+    """The metrics table as Markdown (what the docs' results page and the note carry)."""
     cols = [("controller", "controller", None)]
     if any(r.get("case", "nominal") != "nominal" for r in rows):
         cols.append(("case", "case", None))
@@ -256,7 +256,7 @@ def table_markdown(rows) -> str:
             v = r[key]
             if f is None:
                 cells.append(str(v))
-            elif isinstance(v, float) and math.isnan(v):
+            elif v is None or (isinstance(v, float) and math.isnan(v)):  # NaN (None once read back from JSON)
                 cells.append("—")
             else:
                 cells.append(f.format(v))

@@ -5,7 +5,7 @@ Nonholonomic (Thm 4.2):   w̄ = −𝔸†(λ ξ_u(g_e) − ξ_d + Ī⁻¹p̄)  
 Both:  ς = ṙ + w,   f_u = −∇_ṙ w − ½𝕄♯h + grad V − k_s ς + 𝕄♯(Aᵀ dV_G(g_e)),   τ = 𝕄 f_u       (eqs. TckCtrl/nhTckCtrl)
 
 The sign of the gradient term is the one the Lyapunov proofs need (it cancels ⟨dV, −g_e A ς⟩ in dW/dt); the paper's
-eq. (CtrlET) lost its operator there (see README.md, section "Where the paper is wrong").
+eq. (CtrlET) lost its operator there (see docs/errata.md, "Where the paper is wrong").
 """
 from __future__ import annotations
 

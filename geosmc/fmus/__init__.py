@@ -8,7 +8,7 @@ them (``geosmc fmus --out DIR``).
 - ``reference``: the default run of one FMU as ``<Model>_ref.csv``.
 - ``ssp``: ``SystemStructure.ssd`` + SSV parameter set + FMUs of a scenario spec's closed loop.
 - ``export``: everything into one folder.
-- ``tables``: the README's variable tables, generated from ``variables.json``.
+- ``tables``: the FMU variable tables (docs/fmus), generated from ``variables.json``.
 """
 from .build import ToolchainError, ensure_built
 

@@ -1,7 +1,7 @@
-"""The README's FMU variable tables, generated from ``fmu_src/<Model>/variables.json`` (the one source of the
-variables): ``python -m geosmc.fmus.tables [--write README.md | --check README.md]`` (``make readme``).
-
-The tables sit between the two marker lines below; ``tests/export/test_readme.py`` holds the README in sync.
+"""The FMU variable tables, generated from ``fmu_src/<Model>/variables.json`` (the one source of the variables):
+the docs' model pages (docs/generate.py, ``make docs``) use :func:`model_table` and :func:`units_table`;
+``python -m geosmc.fmus.tables [--write FILE | --check FILE]`` replaces (checks) the tables between the two marker
+lines below in any Markdown file.
 """
 from __future__ import annotations
 

@@ -22,7 +22,7 @@ Facts (each measured by a test in tests/core/test_kinematic_smooth.py):
   kinematic flow ġ = −g ξ_u) and is an equality on the curve {dV_x = dV_θ = 0} ∋ e. By Brockett's condition no
   smooth ξ_u with zero lateral component can do better: ξ_u vanishes on a curve through e, so inf y = 0 on every
   neighbourhood of e (along ker K, y = O(ε²); property (iv) fails for every C¹ constrained ξ_u, not only for this one).
-- Property (ii) fails at second order (ξ_u(g⁻¹) + ξ_u(g) = O(|θ| |p|)); Lemma 3.1 (ii) does not need it (README).
+- Property (ii) fails at second order (ξ_u(g⁻¹) + ξ_u(g) = O(|θ| |p|)); Lemma 3.1 (ii) does not need it (docs/analysis.md).
 - Linearization at e: dV ≈ P z, ξ_u ≈ K z with P = [[k₁, 0, 0], [0, k₁, k₁₂], [0, k₁₂, k₂]], K = diag(c_ν, 0, c_ω) P,
   i.e. ξ_u ≈ (k_x z_x, 0, k_θ θ + k_y z_y) with k_x = c_ν k₁, k_θ = c_ω k₂, k_y = c_ω k₁₂. Along a reference with
   constant ξ_d = (ν_d, 0, ω_d) on the sliding set, the lateral/heading pair obeys z̈_y + λk_θ ż_y + λk_y ν_d z_y = 0

@@ -16,12 +16,17 @@ REQUIRED_COLUMNS = ("t", "pose_error_fro", "xi_e_norm", "varsigma_norm", "tau_no
 class SimulationResult:
     """Time series of a closed-loop run.
 
-    t : (N,) sample times, s.
-    series : name -> (N,) or (N, k) array. Always contains ``pose_error_fro`` (‖I − g_e‖_F), ``xi_e_norm``
-        (‖ξ_e‖), ``varsigma_norm`` (‖ς‖ or ‖ς̄‖), ``tau_norm`` (‖τ‖, N m), ``V_G``, ``W``, ``tau`` (N, m) and the
-        plant state columns of the system (e.g. ``R`` (N, 9), ``Omega``, ``phi_dot`` or ``x``, ``y``, ``theta``,
+    Parameters
+    ----------
+    t : ndarray, shape (N,)
+        Sample times, s.
+    series : dict
+        Name -> (N,) or (N, k) array. Always contains ``pose_error_fro`` (‖I − g_e‖_F), ``xi_e_norm`` (‖ξ_e‖),
+        ``varsigma_norm`` (‖ς‖ or ‖ς̄‖), ``tau_norm`` (‖τ‖, N m), ``V_G``, ``W``, ``tau`` (N, m) and the plant
+        state columns of the system (e.g. ``R`` (N, 9), ``Omega``, ``phi_dot`` or ``x``, ``y``, ``theta``,
         ``sigma_dot``).
-    meta : parameters, gains, solver settings, backend name, wall time.
+    meta : dict
+        Parameters, gains, solver settings, backend name, wall time.
     """
 
     t: np.ndarray

@@ -71,6 +71,7 @@ _COMMON = {
     "converged_tol": (positive(), 1e-3),
     "run_timeout": (nonnegative(), 600.0),
 }
+COMMON = _COMMON  # the [campaign] keys every system shares
 DISPERSION = real(0.0, 1.0, hi_open=True)  # a relative dispersion in [0, 1)
 
 def validate(kind: str, given: dict, plant: dict | None = None) -> dict:

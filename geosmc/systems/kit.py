@@ -81,7 +81,7 @@ class SystemKit:
     name: str = ""
     title: str = ""
     # result.csv's schema: the series both backends record, in this order (after t; one absent from a run, e.g. a
-    # sensor's when the noise is off, is skipped), then those only one backend can produce (README, "result.csv")
+    # sensor's when the noise is off, is skipped), then those only one backend can produce (docs/outputs.md, "result.csv")
     result_series: tuple = ()
     result_series_only: dict = {}  # backend ("fmu" / "python") -> series
     builtin_specs: tuple = ()
@@ -133,6 +133,21 @@ class SystemKit:
             keys = [f"{k} = {d!r}" if d is not None else f"{k} (optional)" for k, (_, d) in schema.items()]
             lines.append(f"#   {kind}: " + ", ".join(keys))
         return "\n".join(lines) + "\n"
+
+    def schema_tables(self) -> dict:
+        """The spec schema of this system by table, for the generated reference (docs/specs.md).
+
+        Returns
+        -------
+        dict
+            ``{"plant": {key: (check, default)}, "controller": {kind: {key: (check, default)}}, "reference":
+            {kind: {...}}, "initial": {key: (check, default)}}``; ``check.doc`` (when set) states the rule. The
+            default reads ``PLANT`` and ``INITIAL`` of the kit's schema module ``self.module`` when it has one;
+            a kit that keeps its schema elsewhere overrides this.
+        """
+        mod = getattr(self, "module", None)
+        return {"plant": dict(getattr(mod, "PLANT", {})), "controller": self.controllers,
+                "reference": self.references, "initial": dict(getattr(mod, "INITIAL", {}))}
 
     campaign_schema: dict | None = None  # the [campaign] keys the kit's sampler reads (None: no campaigns)
 

@@ -55,7 +55,7 @@ def test_no_excursion_and_torque_order_eps(case):
 def test_no_chattering_floor_at_1ms():
     """Fixed-step RK4 at h = 1 ms (the FMU scheme), straight line, from 1e-4: the smooth loop follows the DOP853
     solution (rtol 1e-11) to 1e-6 relative while it decays below 1e-4·e^{−3} in 8 s; the paper's loop stops at a floor
-    of 1e-5…1e-4 at this step (README, "Where the paper is wrong" 8)."""
+    of 1e-5…1e-4 at this step (docs/errata.md, "Where the paper is wrong" 8)."""
     uni = Unicycle()
     kw = dict(xi_d=(0.1, 0.0, 0.0), n_dirs=1, r0=1e-4, h=1e-3, t_end=8.0, every=100, kin=smooth_kin(SMOOTH_GAINS))
     rk4 = unicycle_local_runs(uni, SMOOTH_GAINS, **kw)["pose_error_fro"][:, 0]

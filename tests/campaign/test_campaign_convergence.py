@@ -1,5 +1,5 @@
 """The campaign's convergence criterion (issue 20): a run converged when its FINAL ‖I − g_e‖_F is below
-campaign.converged_tol (README, "Campaigns"; geosmc.spec.campaign) — not its minimum over the run, and the tolerance
+campaign.converged_tol (docs/campaigns.md; geosmc.spec.campaign) — not its minimum over the run, and the tolerance
 as given, not a looser one."""
 import numpy as np
 import pytest

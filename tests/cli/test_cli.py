@@ -129,7 +129,7 @@ def test_rerun_replaces_an_earlier_output_atomically(tmp_path, capsys):
 def test_check_kinematic_exit_status_and_json(tmp_path, capsys):
     j = tmp_path / "props.json"
     rc, out, _ = run(capsys, "check-kinematic", "-n", "60", "--json", j)
-    # the SE(2) controller violates property (ii) (README, "Where the paper is wrong", item 4)
+    # the SE(2) controller violates property (ii) (docs/errata.md, "Where the paper is wrong", item 4)
     assert rc == 1 and "violated: SE2LogController (ii)" in out
     doc = json.loads(j.read_text())
     assert doc["SO3LogController"]["ii"]["holds"] is True and doc["SE2LogController"]["ii"]["holds"] is False

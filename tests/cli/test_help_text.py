@@ -1,5 +1,5 @@
 """The help says what the code does (issue 20): one default per option, none for flags, the batch-size default of
-the engine, and every command in the README's command synopsis."""
+the engine, and every command in the command synopsis of docs/cli.md."""
 import argparse
 import re
 from pathlib import Path
@@ -28,8 +28,8 @@ def test_campaign_batch_size_default_is_the_engines():
     assert f"min({DEFAULT_MAX_BATCH}, ceil(N / (4 W)))" in text
 
 
-def test_readme_synopsis_names_every_command():
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
-    synopsis = readme.split("## Command line", 1)[1].split("```", 2)[1]
+def test_docs_synopsis_names_every_command():
+    page = (Path(__file__).resolve().parents[2] / "docs" / "cli.md").read_text()
+    synopsis = page.split("# Command line", 1)[1].split("```", 2)[1]
     for name in _subparsers():
         assert re.search(rf"^geosmc {re.escape(name)}\b|\| geosmc {re.escape(name)}\b", synopsis, re.M), name

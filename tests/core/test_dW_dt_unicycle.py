@@ -1,6 +1,6 @@
 """The law's dW_dt_theory diagnostic for the nonholonomic loop (Thm 4.2), whose cross term
 ⟨dV, ξ_d − Ad_{g_e⁻¹}ξ_d⟩ vanishes only in the unconstrained case: checked against a central difference of W along an
-accurate trajectory (an independent derivation), for the paper's and the smooth SE(2) controller. README item 11
+accurate trajectory (an independent derivation), for the paper's and the smooth SE(2) controller. docs/errata.md item 11
 ("Where the paper is wrong") rests on this diagnostic."""
 import math
 

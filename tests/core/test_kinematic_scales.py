@@ -18,7 +18,7 @@ def _flow_rate_of_V(kin, g, h=1e-7):
 
 def test_paper_se2_property_iii_fails_far_from_the_identity():
     """(iii) holds in the 0.1 m box but fails on a growing fraction of SE(2) at 3, 10, 100 m: V increases along
-    the kinematic flow there (README "Where the paper is wrong")."""
+    the kinematic flow there (docs/errata.md "Where the paper is wrong")."""
     kin = SE2LogController()
     rows = {r["domain"].split("≤ ")[1].split(" m")[0]: r for r in check_by_scale(kin, n=150, refine=False)}
     assert rows["0.1"]["iii"]["fail_fraction"] == 0.0

@@ -47,12 +47,12 @@ def test_result_columns_agree_between_backends(kind, name, tmp_path, fmu_dir):
         assert not set(own) & set(k.result_series)
 
 
-def test_readme_describes_every_schema():
-    """The README's result.csv table names every declared series of every kit with FMUs."""
+def test_docs_describe_every_schema():
+    """The result.csv table of docs/outputs.md names every declared series of every kit with FMUs."""
     from pathlib import Path
 
-    text = (Path(__file__).resolve().parents[2] / "README.md").read_text()
-    section = text.split("### result.csv", 1)[1].split("\n## ", 1)[0]
+    text = (Path(__file__).resolve().parents[2] / "docs" / "outputs.md").read_text()
+    section = text.split("## result.csv", 1)[1].split("\n# ", 1)[0]
     for k in _kit.kits():
         if not k.fmu_models:
             continue

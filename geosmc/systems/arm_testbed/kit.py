@@ -62,6 +62,10 @@ class ArmTestbedKit(SystemKit):
         initial = {k: (vec2, d["initial"][k]) for k in ("x0", "r0", "r_dot0", "p0")}
         return d, plant, controllers, references, initial
 
+    def schema_tables(self) -> dict:
+        _, plant, controllers, references, initial = self._schemas()
+        return {"plant": plant, "controller": controllers, "reference": references, "initial": initial}
+
     @property
     def controllers(self):
         return self._schemas()[2]

@@ -68,6 +68,10 @@ class RotorKit(SystemKit):
         initial = {k: (real(), d["initial"][k]) for k in ("theta0", "Omega0", "phi_dot0")}
         return d, plant, controllers, references, initial
 
+    def schema_tables(self) -> dict:
+        _, plant, controllers, references, initial = self._schemas()
+        return {"plant": plant, "controller": controllers, "reference": references, "initial": initial}
+
     @property
     def controllers(self):
         return self._schemas()[2]
