@@ -35,6 +35,10 @@ from geosmc.lie import SE2, SO3
 
 from .linear import directional_differentiability, poles_and_damping
 
+__all__ = ["spacecraft_plant", "attitude_reference", "spacecraft_controller", "spacecraft_loop", "unicycle_plant",
+           "planar_reference", "unicycle_controller", "unicycle_loop", "unicycle_equilibrium",
+           "NotLinearizableError", "linearize", "loop_poles", "loop_from_spec"]
+
 
 def _vec(name, n):
     return [f"{name}[{i}]" for i in range(n)]
@@ -43,7 +47,21 @@ def _vec(name, n):
 # ---------------------------------------------------------------------------------------------------------------
 # spacecraft
 def spacecraft_plant(sc, name: str = "spacecraft") -> control.NonlinearIOSystem:
-    """The rigid spacecraft with three wheels (Section 5.1) with p ≡ 0: q̇ = J_r⁻¹(q)Ω, Ω = −Aφ̇, 𝕄φ̈ = τ."""
+    """The rigid spacecraft with three wheels (Section 5.1) with p ≡ 0: q̇ = J_r⁻¹(q)Ω, Ω = −Aφ̇, 𝕄φ̈ = τ.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        The plant.
+    name : str, optional
+        The system's name (default ``"spacecraft"``).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        States ``q[i]`` (rad), ``phi_dot[i]`` (rad/s); input ``tau[i]`` (N m); outputs ``q[i]``, ``Omega[i]``,
+        ``phi_dot[i]``.
+    """
     p0 = np.zeros(3)
 
     def upd(t, x, u, params):
@@ -59,7 +77,19 @@ def spacecraft_plant(sc, name: str = "spacecraft") -> control.NonlinearIOSystem:
 
 
 def attitude_reference(reference=None, name: str = "attitude_reference") -> control.NonlinearIOSystem:
-    """Outputs q_d = log(R_d)^∨, Ω_d, Ω̇_d of ``reference`` (t → Reference; None: hold at the identity)."""
+    """The attitude reference as a static system: outputs q_d = log(R_d)^∨, Ω_d, Ω̇_d.
+
+    Parameters
+    ----------
+    reference : callable, optional
+        t → :class:`geosmc.control.Reference` (None: hold at the identity).
+    name : str, optional
+        The system's name (default ``"attitude_reference"``).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+    """
 
     def out(t, x, u, params):
         if reference is None:
@@ -73,7 +103,26 @@ def attitude_reference(reference=None, name: str = "attitude_reference") -> cont
 
 def spacecraft_controller(sc, lambda_: float = 0.01, k_s: float = 0.02, *, tau_name: str = "tau",
                           name: str = "smc") -> control.NonlinearIOSystem:
-    """The Thm 3.3 law with the SO(3) logarithmic kinematic controller; params ``lambda`` and ``k_s`` (1/s)."""
+    """The Thm 3.3 law with the SO(3) logarithmic kinematic controller; params ``lambda`` and ``k_s`` (1/s).
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        The law's model of the plant.
+    lambda_ : float, optional
+        λ, 1/s (the param ``lambda``).
+    k_s : float, optional
+        k_s, 1/s (the param ``k_s``).
+    tau_name : str, optional
+        Name of the torque output signals (``tau_cmd`` to insert an actuator).
+    name : str, optional
+        The system's name (default ``"smc"``).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Outputs ``<tau_name>[i]`` (N m), ``W``, ``V_G``, ``pose_error_fro``.
+    """
     kin = SO3LogController()
     p0 = np.zeros(3)
 
@@ -91,8 +140,31 @@ def spacecraft_controller(sc, lambda_: float = 0.01, k_s: float = 0.02, *, tau_n
 
 def spacecraft_loop(sc, lambda_: float = 0.01, k_s: float = 0.02, *, reference=None, extra=(),
                     tau_name: str = "tau", name: str = "spacecraft_loop", inplist=(), outlist=None):
-    """plant + controller + reference (+ ``extra`` systems, e.g. an actuator from ``tau_name`` to ``tau``),
-    connected by signal name. Default outputs: q[i], Omega[i], phi_dot[i], tau[i], W, pose_error_fro."""
+    """The spacecraft's closed loop: plant + controller + reference (+ ``extra`` systems), connected by signal name.
+
+    Parameters
+    ----------
+    sc : Spacecraft
+        The plant (and the law's model).
+    lambda_, k_s : float, optional
+        The law's gains, 1/s (params ``lambda``, ``k_s`` of the loop).
+    reference : callable, optional
+        t → Reference (None: hold at the identity).
+    extra : sequence of control.InputOutputSystem, optional
+        More systems, e.g. an actuator from ``tau_name`` to ``tau``.
+    tau_name : str, optional
+        The controller's torque output name.
+    name : str, optional
+        The loop's name.
+    inplist : sequence of str, optional
+        External inputs of the loop.
+    outlist : sequence of str, optional
+        Outputs (default: ``q[i]``, ``Omega[i]``, ``phi_dot[i]``, ``tau[i]``, ``W``, ``pose_error_fro``).
+
+    Returns
+    -------
+    control.InterconnectedSystem
+    """
     syss = [spacecraft_plant(sc), spacecraft_controller(sc, lambda_, k_s, tau_name=tau_name),
             attitude_reference(reference), *extra]
     outlist = list(outlist) if outlist is not None else (_vec("q", 3) + _vec("Omega", 3) + _vec("phi_dot", 3)
@@ -104,7 +176,21 @@ def spacecraft_loop(sc, lambda_: float = 0.01, k_s: float = 0.02, *, reference=N
 # ---------------------------------------------------------------------------------------------------------------
 # unicycle
 def unicycle_plant(uni, name: str = "unicycle") -> control.NonlinearIOSystem:
-    """The unicycle (Section 5.2) in error coordinates z = log(g_d⁻¹g)^∨ with the reference velocity as input."""
+    """The unicycle (Section 5.2) in error coordinates z = log(g_d⁻¹g)^∨ with the reference velocity as input.
+
+    Parameters
+    ----------
+    uni : Unicycle
+        The plant.
+    name : str, optional
+        The system's name (default ``"unicycle"``).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        States ``z[i]``, ``sigma_dot[i]`` (rad/s); inputs ``tau[i]`` (N m), ``xi_d[i]``; outputs the states and
+        ``pose_error_fro``.
+    """
 
     def upd(t, x, u, params):
         z, sd = x[:3], x[3:5]
@@ -122,7 +208,21 @@ def unicycle_plant(uni, name: str = "unicycle") -> control.NonlinearIOSystem:
 
 
 def planar_reference(reference=None, xi_d=(0.1, 0.0, 0.0), name: str = "planar_reference"):
-    """Outputs ξ_d, ξ̇_d of ``reference`` (t → Reference), or the constant ξ_d (ξ̇_d = 0) when reference is None."""
+    """The planar reference as a static system: outputs ξ_d, ξ̇_d.
+
+    Parameters
+    ----------
+    reference : callable, optional
+        t → Reference; None: the constant ``xi_d`` (ξ̇_d = 0).
+    xi_d : tuple of 3 float, optional
+        The constant body velocity (ν m/s, 0, ω rad/s) when ``reference`` is None.
+    name : str, optional
+        The system's name (default ``"planar_reference"``).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+    """
     xi_c = np.asarray(xi_d, float)
 
     def out(t, x, u, params):
@@ -136,9 +236,30 @@ def planar_reference(reference=None, xi_d=(0.1, 0.0, 0.0), name: str = "planar_r
 
 def unicycle_controller(uni, lambda_: float = 1.5, k_s: float = 2.2, *, kind: str = "paper", kin_params=None,
                         tau_name: str = "tau", name: str = "smc") -> control.NonlinearIOSystem:
-    """The Thm 4.2 law with the SE(2) kinematic controller ``kind`` (geosmc.kinematic.SE2_KINDS). params: lambda,
-    k_s and the kinematic controller's constructor arguments (paper: k_b, k_1, k_2; smooth_smc: k_1, k_2, k_12,
-    c_nu, c_omega)."""
+    """The Thm 4.2 law with the SE(2) kinematic controller ``kind`` (geosmc.kinematic.SE2_KINDS).
+
+    Its params: ``lambda``, ``k_s`` and the kinematic controller's constructor arguments (paper: k_b, k_1, k_2;
+    smooth_smc: k_1, k_2, k_12, c_nu, c_omega).
+
+    Parameters
+    ----------
+    uni : Unicycle
+        The law's model of the plant.
+    lambda_, k_s : float, optional
+        The law's gains, 1/s.
+    kind : str, optional
+        ``"paper"`` (SE2LogController) or ``"smooth_smc"`` (SE2SmoothController).
+    kin_params : dict, optional
+        Constructor arguments of the kinematic controller.
+    tau_name : str, optional
+        Name of the torque outputs.
+    name : str, optional
+        The system's name (default ``"smc"``).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+    """
     cls = SE2_KINDS[kind]
     kin0 = cls(**(kin_params or {}))
     knames = [k for k in ("k_b", "k_1", "k_2", "k_12", "c_nu", "c_omega") if hasattr(kin0, k)]
@@ -166,8 +287,37 @@ def unicycle_controller(uni, lambda_: float = 1.5, k_s: float = 2.2, *, kind: st
 def unicycle_loop(uni, lambda_: float = 1.5, k_s: float = 2.2, *, kind: str = "paper", kin_params=None,
                   reference=None, xi_d=(0.1, 0.0, 0.0), extra=(), tau_name: str = "tau",
                   name: str = "unicycle_loop", inplist=(), outlist=None):
-    """plant + controller + reference (+ ``extra``). Default outputs: z[i], sigma_dot[i], tau[i], W,
-    pose_error_fro."""
+    """The unicycle's closed loop: plant + controller + reference (+ ``extra``), connected by signal name.
+
+    Parameters
+    ----------
+    uni : Unicycle
+        The plant (and the law's model).
+    lambda_, k_s : float, optional
+        The law's gains, 1/s.
+    kind : str, optional
+        The kinematic controller (see :func:`unicycle_controller`).
+    kin_params : dict, optional
+        Its constructor arguments.
+    reference : callable, optional
+        t → Reference (None: the constant ``xi_d``).
+    xi_d : tuple of 3 float, optional
+        The constant reference velocity.
+    extra : sequence of control.InputOutputSystem, optional
+        More systems (e.g. an actuator).
+    tau_name : str, optional
+        The controller's torque output name.
+    name : str, optional
+        The loop's name.
+    inplist : sequence of str, optional
+        External inputs.
+    outlist : sequence of str, optional
+        Outputs (default: ``z[i]``, ``sigma_dot[i]``, ``tau[i]``, ``W``, ``pose_error_fro``).
+
+    Returns
+    -------
+    control.InterconnectedSystem
+    """
     syss = [unicycle_plant(uni), unicycle_controller(uni, lambda_, k_s, kind=kind, kin_params=kin_params,
                                                      tau_name=tau_name),
             planar_reference(reference, xi_d), *extra]
@@ -178,13 +328,33 @@ def unicycle_loop(uni, lambda_: float = 1.5, k_s: float = 2.2, *, kind: str = "p
 
 
 def unicycle_equilibrium(uni, xi_d=(0.1, 0.0, 0.0)) -> np.ndarray:
-    """Loop state at zero tracking error: z = 0, σ̇ = −𝔸†ξ_d (ξ = ξ_d)."""
+    """The loop state at zero tracking error: z = 0, σ̇ = −𝔸†ξ_d (ξ = ξ_d).
+
+    Parameters
+    ----------
+    uni : Unicycle
+        The plant.
+    xi_d : tuple of 3 float, optional
+        The reference body velocity (m/s, 0, rad/s).
+
+    Returns
+    -------
+    ndarray, shape (5,)
+    """
     return np.concatenate([np.zeros(3), -uni.A_dagger() @ np.asarray(xi_d, float)])
 
 
 # ---------------------------------------------------------------------------------------------------------------
 class NotLinearizableError(ValueError):
-    """The loop's vector field has no Jacobian at the requested point; ``verdict`` holds the directional test."""
+    """The loop's vector field has no Jacobian at the requested point.
+
+    Parameters
+    ----------
+    msg : str
+        What failed (the components without a linear part).
+    verdict : dict
+        The directional differentiability test (kept as ``self.verdict``).
+    """
 
     def __init__(self, msg, verdict):
         super().__init__(msg)
@@ -192,9 +362,31 @@ class NotLinearizableError(ValueError):
 
 
 def linearize(sys, x0=None, u0=None, params=None, *, check: bool = True) -> control.StateSpace:
-    """control.linearize at (x0, u0) with ``params``, after a directional test that the vector field is
-    differentiable there (raises NotLinearizableError otherwise). The extra states of inserted blocks default to
-    0 in x0."""
+    """``control.linearize`` at (x0, u0) with ``params``, after a directional test that the vector field is
+    differentiable there.
+
+    Parameters
+    ----------
+    sys : control.InputOutputSystem
+        The loop.
+    x0 : array_like, optional
+        The state (default 0; the extra states of inserted blocks default to 0).
+    u0 : array_like, optional
+        The input (default 0).
+    params : dict, optional
+        Parameter values (e.g. ``{"lambda": 0.2, "T_a": 0.5}``).
+    check : bool, optional
+        Run the differentiability test first.
+
+    Returns
+    -------
+    control.StateSpace
+
+    Raises
+    ------
+    NotLinearizableError
+        The vector field has no Jacobian at x0.
+    """
     x0 = np.zeros(sys.nstates) if x0 is None else np.asarray(x0, float)
     u0 = np.zeros(sys.ninputs) if u0 is None else np.asarray(u0, float)
     if check:
@@ -209,7 +401,27 @@ def linearize(sys, x0=None, u0=None, params=None, *, check: bool = True) -> cont
 
 
 def loop_poles(sys, x0=None, u0=None, params=None) -> dict:
-    """Poles, damping and −max Re λ of the linearization (plain data) with the StateSpace itself."""
+    """Poles, damping and −max Re λ of the loop's linearization (see :func:`linearize`).
+
+    Parameters
+    ----------
+    sys : control.InputOutputSystem
+        The loop.
+    x0, u0 : array_like, optional
+        The point (default 0).
+    params : dict, optional
+        Parameter values.
+
+    Returns
+    -------
+    dict
+        ``ss`` (the StateSpace), ``poles`` (1/s), ``wn``, ``zeta``, ``measured_rate`` (1/s).
+
+    Raises
+    ------
+    NotLinearizableError
+        The vector field has no Jacobian at the point.
+    """
     ss = linearize(sys, x0, u0, params)
     pdp = poles_and_damping(ss)
     return {"ss": ss, "poles": pdp["poles"], "wn": pdp["wn"], "zeta": pdp["zeta"],
@@ -217,9 +429,28 @@ def loop_poles(sys, x0=None, u0=None, params=None) -> dict:
 
 
 def loop_from_spec(spec, **kw):
-    """The python-control loop of a resolved ``geosmc.spec.Spec`` (its plant and gains), with the point to
-    linearize at: returns (loop, x0). Spacecraft: hold reference at the identity; unicycle: constant ξ_d = (ν, 0, ω)
-    with ν = 0.1 m/s, ω = 0 unless given in ``kw`` as ``xi_d``."""
+    """The python-control loop of a resolved spec (its plant and gains), with the point to linearize at.
+
+    Spacecraft: hold reference at the identity; unicycle: constant ξ_d = (ν, 0, ω) with ν = 0.1 m/s, ω = 0 unless
+    given in ``kw`` as ``xi_d``.
+
+    Parameters
+    ----------
+    spec : Spec
+        A resolved spec.
+    **kw
+        Passed to the kit's ``iosys_loop``.
+
+    Returns
+    -------
+    tuple
+        (loop, x0).
+
+    Raises
+    ------
+    KitError
+        The spec's system has no python-control loop.
+    """
     from geosmc.systems import kit
 
     return kit.get(spec.kind).iosys_loop(spec, **kw)  # the kit's named-signal loop (KitError if it has none)

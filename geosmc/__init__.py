@@ -58,6 +58,13 @@ def simulate(spec, backend=None, *, overrides=(), fmu_dir=None, progress: bool =
         Overrides ``run.backend``.
     overrides : sequence of str
         ``"table.key=VALUE"`` overrides.
+    fmu_dir : str or Path, optional
+        The folder of the built FMUs (default: ``build/fmus`` of a checkout, ``$GEOSMC_FMU_DIR`` or the user
+        cache, built on first use).
+    progress : bool, optional
+        Show a progress bar for a long run.
+    **kw
+        Passed to the backend's runner.
 
     Returns
     -------

@@ -19,8 +19,31 @@ from ._common import MatchedRates, UnicycleBackstepping
 
 @dataclass(frozen=True)
 class KanayamaGains(MatchedRates):
-    """K_x (1/s), K_y (1/m²), K_θ (1/m), k_s (1/s, inner loop), c_V (N/m, weight of V in the backstepping term),
-    tau_max (N m, 0 = off). ``rates`` = (α, β) placed by the gain-matching rule."""
+    """The gains of Kanayama's tracking law with the backstepping inner loop.
+
+    Parameters
+    ----------
+    K_x : float
+        Along-track gain, 1/s (> 0).
+    K_y : float
+        Cross-track gain, 1/m² (> 0).
+    K_theta : float
+        Heading gain, 1/m (> 0).
+    k_s_inner : float
+        The inner loop's rate k_s, 1/s (> 0).
+    c_V : float, optional
+        Weight of V in the backstepping term, N/m (≥ 0).
+    tau_max : float, optional
+        Wheel torque limit, N m (0 = off).
+    rates : tuple of 2 float, optional
+        (α, β), 1/s: the local decay rates the gain-matching rule placed (geosmc.baselines.gains); NaN when the gains
+        were given.
+
+    Raises
+    ------
+    ValueError
+        A gain out of its range, naming it.
+    """
 
     K_x: float
     K_y: float
@@ -62,6 +85,14 @@ def kanayama_command_rate(e, e_dot, xi_d, xi_d_dot, gains: KanayamaGains) -> np.
 
 
 class KanayamaTracking(UnicycleBackstepping):
+    """Kanayama et al. (1990) kinematic tracker for the unicycle with the torque-level backstepping inner loop.
+
+    Parameters
+    ----------
+    system : Unicycle
+        The law's model of the plant.
+    gains : KanayamaGains
+    """
     name = "kanayama"
 
     def __init__(self, system, gains: KanayamaGains):

@@ -36,7 +36,22 @@ from ._common import MatchedRates, check_inputs, clip, make_diag, spacecraft_rat
 
 
 def mrp_from_quaternion(q) -> np.ndarray:
-    """σ = q₁:₃/(1 + q₀) (scalar-first unit quaternion, either sign), then the shadow-set switch (‖σ‖ ≤ 1)."""
+    """The MRP σ = q₁:₃/(1 + q₀) of a unit quaternion, then the shadow-set switch (‖σ‖ ≤ 1).
+
+    Parameters
+    ----------
+    q : array_like, shape (4,)
+        Scalar-first unit quaternion (either sign).
+
+    Returns
+    -------
+    ndarray, shape (3,)
+
+    Examples
+    --------
+    >>> mrp_from_quaternion([1.0, 0.0, 0.0, 0.0])
+    array([0., 0., 0.])
+    """
     q = np.asarray(q, dtype=float)
     q = q / np.linalg.norm(q)
     if q[0] <= -1.0 + 1e-15:  # q = −1: the identity seen from the other hemisphere
@@ -45,14 +60,34 @@ def mrp_from_quaternion(q) -> np.ndarray:
 
 
 def mrp_shadow_switch(sigma) -> np.ndarray:
-    """σ ← σˢ = −σ/(σᵀσ) when σᵀσ > 1 (Schaub & Junkins: the shadow set describes the same attitude)."""
+    """σ ← σˢ = −σ/(σᵀσ) when σᵀσ > 1 (Schaub & Junkins: the shadow set describes the same attitude).
+
+    Parameters
+    ----------
+    sigma : array_like, shape (3,)
+        An MRP.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+    """
     sigma = np.asarray(sigma, dtype=float)
     s2 = float(sigma @ sigma)
     return -sigma / s2 if s2 > 1.0 else sigma.copy()
 
 
 def mrp_to_rotation(sigma) -> np.ndarray:
-    """R(σ) = I + (8[σ̃]² + 4(1 − σ²)[σ̃]) / (1 + σ²)² (body → reference, the same convention as SO3.from_quaternion)."""
+    """R(σ) = I + (8[σ̃]² + 4(1 − σ²)[σ̃]) / (1 + σ²)² (body → reference, the same convention as SO3.from_quaternion).
+
+    Parameters
+    ----------
+    sigma : array_like, shape (3,)
+        An MRP.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+    """
     s = np.asarray(sigma, dtype=float)
     s2 = float(s @ s)
     S = SO3.hat(s)
@@ -61,11 +96,31 @@ def mrp_to_rotation(sigma) -> np.ndarray:
 
 @dataclass(frozen=True)
 class MRPFeedbackGains(MatchedRates):
-    """K (N m, scalar attitude gain), P ((3, 3) N m s, SPD rate gain), K_I ((3, 3) 1/s, symmetric positive
-    semidefinite, integral gain; a scalar or 3-vector is the diagonal; 0 = off), tau_max (N m, 0 = no saturation),
-    integral_limit (N m s, ≥ 0: bound on each element of K∫σ dt; 0 = no limit). ``rates`` (alpha, beta) in 1/s: the
-    local decay rates the gain-matching rule placed (geosmc.baselines.gains); stored as lambda_ / k_s for the
-    simulator's records."""
+    """The gains of the MRP feedback law (Schaub & Junkins ch. 8; Basilisk's mrpFeedback).
+
+    Parameters
+    ----------
+    K : float
+        Scalar attitude gain, N m (> 0).
+    P : ndarray, shape (3, 3)
+        Rate gain, N m s, symmetric positive definite.
+    K_I : ndarray, shape (3, 3), optional
+        Integral gain, 1/s, symmetric positive semidefinite (a scalar or 3-vector is the diagonal; None or 0 = off:
+        MRP PD).
+    tau_max : float, optional
+        Torque limit, N m (0 = no saturation).
+    rates : tuple of 2 float, optional
+        (α, β), 1/s: the local decay rates the gain-matching rule placed (geosmc.baselines.gains); NaN when the gains
+        were given.
+        Stored as ``lambda_`` / ``k_s`` for the simulator's records.
+    integral_limit : float, optional
+        Bound on each element of K∫σ dt, N m s (≥ 0; 0 = no limit).
+
+    Raises
+    ------
+    ValueError
+        A gain out of its range, naming it.
+    """
 
     K: float
     P: np.ndarray
@@ -108,7 +163,21 @@ def integral_update(integral, sigma, K: float, h: float, limit: float = 0.0) -> 
 
 
 class MRPFeedback:
-    """τ = law(R, φ, φ̇, p, reference) for geosmc.systems.Spacecraft."""
+    """The MRP feedback attitude law, τ = law(R, φ, φ̇, p, reference) for :class:`geosmc.systems.Spacecraft`.
+
+    With ``K_I`` ≠ 0 it carries a sampled-data controller state (the integral K∫σ dt, see the module docstring).
+
+    Parameters
+    ----------
+    system : Spacecraft
+        The law's model of the plant.
+    gains : MRPFeedbackGains
+
+    Raises
+    ------
+    ValueError
+        ``system`` is not a spacecraft (SO(3) × T³).
+    """
 
     name = "mrp_pd"
     controller_state_size = 3  # the integral I = K∫σ dt when K_I ≠ 0 (see the module docstring)

@@ -25,7 +25,27 @@ from ._common import MatchedRates, check_inputs, clip, make_diag, spacecraft_rat
 
 @dataclass(frozen=True)
 class QuaternionSMCGains(MatchedRates):
-    """k (1/s, surface slope), G (rad/s², reaching gain), epsilon (rad/s, boundary-layer width), tau_max (N m)."""
+    """The gains of the quaternion sliding-mode attitude law (Crassidis & Markley 1996).
+
+    Parameters
+    ----------
+    k : float
+        Slope of the surface s = δω + k sign(δq₀) δq₁:₃, 1/s (> 0).
+    G : float
+        Reaching gain, rad/s² (> 0).
+    epsilon : float
+        Boundary-layer width of sat(s/ε), rad/s (> 0).
+    tau_max : float, optional
+        Torque limit, N m (0 = off).
+    rates : tuple of 2 float, optional
+        (α, β), 1/s: the local decay rates the gain-matching rule placed (geosmc.baselines.gains); NaN when the gains
+        were given.
+
+    Raises
+    ------
+    ValueError
+        A gain out of its range, naming it.
+    """
 
     k: float
     G: float
@@ -50,6 +70,19 @@ def sat(x, eps: float) -> np.ndarray:
 
 
 class QuaternionSlidingMode:
+    """The quaternion sliding-mode attitude law: s = δω + k sign(δq₀) δq₁:₃, ṡ = −G sat(s/ε).
+
+    Parameters
+    ----------
+    system : Spacecraft
+        The law's model of the plant.
+    gains : QuaternionSMCGains
+
+    Raises
+    ------
+    ValueError
+        ``system`` is not a spacecraft (SO(3) × T³).
+    """
     name = "quaternion_smc"
 
     def __init__(self, system, gains: QuaternionSMCGains):

@@ -23,7 +23,29 @@ from ._common import MatchedRates, UnicycleBackstepping
 
 @dataclass(frozen=True)
 class SamsonGains(MatchedRates):
-    """zeta (–, damping), b (1/m², k₂), k_s (1/s, inner loop), c_V (N/m, weight of V/b in W), tau_max (N m)."""
+    """The gains of Samson's tracking law with the backstepping inner loop.
+
+    Parameters
+    ----------
+    zeta : float
+        Damping ζ of the kinematic loop (> 0).
+    b : float
+        The gain b (k₂), 1/m² (> 0).
+    k_s_inner : float
+        The inner loop's rate k_s, 1/s (> 0).
+    c_V : float, optional
+        Weight of V/b in W, N/m (≥ 0).
+    tau_max : float, optional
+        Wheel torque limit, N m (0 = off).
+    rates : tuple of 2 float, optional
+        (α, β), 1/s: the local decay rates the gain-matching rule placed (geosmc.baselines.gains); NaN when the gains
+        were given.
+
+    Raises
+    ------
+    ValueError
+        A gain out of its range, naming it.
+    """
 
     zeta: float
     b: float
@@ -82,6 +104,14 @@ def samson_command_rate(e, e_dot, xi_d, xi_d_dot, gains: SamsonGains) -> np.ndar
 
 
 class SamsonTracking(UnicycleBackstepping):
+    """Samson's kinematic tracker (De Luca, Oriolo & Samson 1998) for the unicycle with the backstepping inner loop.
+
+    Parameters
+    ----------
+    system : Unicycle
+        The law's model of the plant.
+    gains : SamsonGains
+    """
     name = "samson"
 
     def __init__(self, system, gains: SamsonGains):

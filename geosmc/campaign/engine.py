@@ -36,12 +36,27 @@ DEFAULT_MAX_BATCH = 100
 
 
 def default_batch_size(samples: int, workers: int) -> int:
-    """Enough tasks to keep every worker busy to the end (≥ 4 per worker), at most DEFAULT_MAX_BATCH runs each.
+    """The number of runs per Dask task: enough tasks to keep every worker busy to the end (≥ 4 per worker), at most
+    ``DEFAULT_MAX_BATCH`` runs each.
+
     A task costs ≈ 2.9 ms of a worker's time besides its runs (a warmed 1-worker LocalCluster, 960 runs of 300 s
     spacecraft: campaign wall − the tasks' busy time = 137 ms in batches of 25, 77 ms in batches of 50, 52 ms in
     batches of 100, of which ≈ 27 ms per campaign whatever the batches), i.e. 2.4 % of 25 such 5.6 ms runs and
     0.5 % of 100; the cheapest runs of the built-in campaigns (300 s spacecraft, 20 s unicycle) are 5–15 ms, so
-    100 of them are 0.5–1.5 s of work, and an interrupted campaign loses at most that much per worker."""
+    100 of them are 0.5–1.5 s of work, and an interrupted campaign loses at most that much per worker.
+
+    Parameters
+    ----------
+    samples : int
+        Runs in the campaign (N).
+    workers : int
+        Dask workers (W).
+
+    Returns
+    -------
+    int
+        min(DEFAULT_MAX_BATCH, ceil(N / (4 W))), at least 1.
+    """
     return max(1, min(DEFAULT_MAX_BATCH, math.ceil(samples / (4 * max(1, workers)))))
 
 
@@ -113,14 +128,52 @@ def run_campaign(spec, samples: int, out, *, seed: int = 0, workers: int | None 
                  force: bool | None = None) -> dict:
     """Run (or finish, with ``resume``) a campaign of ``samples`` runs of ``spec`` into the folder ``out``.
 
-    Returns {"folder", "ran", "skipped", "wall_s", "runs_per_s", "workers", "dashboard", "batch_size"}.
-    ``client``: an existing ``distributed.Client`` to use (then ``workers``/``scheduler`` are ignored).
-    ``controllers``: names (or "a,b,c") as ``geosmc compare`` spells them: every sample runs with each, one row per
-    (sample, controller) with a ``controller`` column (geosmc.campaign.controllers); None: the spec's own
-    controller, rows without that column (as before). ``ran``/``skipped`` count samples.
     Nothing is created before every precondition holds (folder writable and consistent, one sample runs here, the
-    scheduler answers). A campaign this machine would not finish in a day (one sample's measured cost × samples /
-    workers) raises ``RunTooLong`` naming ``--samples`` unless ``force`` (default: geosmc.runbudget's setting).
+    scheduler answers).
+
+    Parameters
+    ----------
+    spec : Spec
+        A resolved spec with a ``[campaign]`` table, FMU backend.
+    samples : int
+        Number of samples (≥ 1).
+    out : str or Path
+        The output folder (Parquet rows per batch, the plan, the report's inputs).
+    seed : int, optional
+        The campaign's seed (run i's inputs are a function of (seed, i)).
+    workers : int, optional
+        Workers of the embedded ``LocalCluster`` (default: the cores).
+    scheduler : str, optional
+        Address of an existing Dask scheduler instead of the embedded cluster.
+    batch_size : int, optional
+        Runs per task (default :func:`default_batch_size`).
+    resume : bool, optional
+        Finish an interrupted campaign in ``out`` (the samples already stored are skipped).
+    fmu_dir : str or Path, optional
+        The folder of the built FMUs.
+    progress : bool, optional
+        Show a progress bar.
+    client : distributed.Client, optional
+        An existing client to use (then ``workers``/``scheduler`` are ignored).
+    log : callable, optional
+        Where the plan and the progress lines go (default ``print``).
+    controllers : list of str or str, optional
+        Names (or ``"a,b,c"``) as ``geosmc compare`` spells them: every sample runs with each, one row per
+        (sample, controller) with a ``controller`` column; None: the spec's own controller.
+    force : bool, optional
+        Run a campaign projected to take more than a day (default: geosmc.runbudget's setting).
+
+    Returns
+    -------
+    dict
+        ``folder``, ``ran``, ``skipped`` (samples), ``wall_s``, ``runs_per_s``, ``workers``, ``dashboard``,
+        ``batch_size``.
+
+    Raises
+    ------
+    RunTooLong
+        The campaign would not finish in a day here (one sample's measured cost × samples / workers), unless
+        ``force``.
     """
     from ..spec.run import default_fmu_dir
 

@@ -25,6 +25,19 @@ def rng(seed: int, index: int, stream: str) -> np.random.Generator:
 
 @dataclass
 class Sample:
+    """The inputs of one campaign run (what :func:`sample` returns).
+
+    Parameters
+    ----------
+    index : int
+        The run's index in the campaign.
+    inputs : dict, optional
+        Column -> float (flat): the sampled inputs, as the result rows carry them.
+    overrides : list of str, optional
+        ``"table.key=VALUE"`` strings reproducing the run with ``geosmc simulate``.
+    data : dict, optional
+        The run's spec tables.
+    """
     index: int
     inputs: dict = field(default_factory=dict)      # column -> float (flat)
     overrides: list = field(default_factory=list)   # "table.key=VALUE" reproducing the run with geosmc simulate
@@ -41,7 +54,21 @@ def _r(v) -> str:
 
 
 def sample(spec_data: dict, seed: int, index: int) -> Sample:
-    """The inputs of run ``index`` of the campaign described by ``spec_data`` (a resolved spec's tables)."""
+    """The inputs of run ``index`` of a campaign: a pure function of (spec, seed, index).
+
+    Parameters
+    ----------
+    spec_data : dict
+        A resolved spec's tables (with its ``[campaign]`` table).
+    seed : int
+        The campaign's seed.
+    index : int
+        The run's index.
+
+    Returns
+    -------
+    Sample
+    """
     kind = spec_data["system"]["kind"]
     data = copy.deepcopy(spec_data)
     s = Sample(index=int(index), data=data)

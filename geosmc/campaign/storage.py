@@ -96,7 +96,18 @@ def write_atomic(path: Path, text: str) -> None:
 
 
 def read_runs(out) -> dict:
-    """The campaign's rows as columns (name -> numpy array), sorted by sample index."""
+    """The rows of a campaign folder as columns, sorted by sample index.
+
+    Parameters
+    ----------
+    out : str or Path
+        The campaign's output folder (its Parquet batches).
+
+    Returns
+    -------
+    dict
+        Column name -> numpy array.
+    """
     import pyarrow.parquet as pq
 
     runs = Path(out) / RUNS

@@ -19,6 +19,27 @@ THRESHOLDS = (1e-3, 1e-6)
 
 
 def settling_time(t, e, delta: float) -> float:
+    """The first sample time after which ``e`` stays ≤ ``delta`` up to the end.
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        Sample times t_k, s.
+    e : array_like, shape (N,)
+        The error e_k = ‖I − g_e(t_k)‖_F.
+    delta : float
+        The threshold.
+
+    Returns
+    -------
+    float
+        s; 0 when e is always below, NaN when it never settles.
+
+    Examples
+    --------
+    >>> settling_time([0.0, 1.0, 2.0, 3.0], [1.0, 0.5, 1e-4, 1e-5], 1e-3)
+    2.0
+    """
     t, e = np.asarray(t, float), np.asarray(e, float)
     above = np.nonzero(e > delta)[0]
     if above.size == 0:
@@ -28,6 +49,32 @@ def settling_time(t, e, delta: float) -> float:
 
 
 def metrics(t, e, tau_cmd, tau_applied, rdot, h: float, tau_max: float = 0.0) -> dict:
+    """The comparison metrics of one sampled-data run (the module docstring defines each).
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        Communication times t_k = k h, s.
+    e : array_like, shape (N,)
+        Pose error ‖I − g_e(t_k)‖_F.
+    tau_cmd : array_like, shape (N, m)
+        Commanded torque at t_k, N m.
+    tau_applied : array_like, shape (N, m)
+        Applied torque (after the actuator limits), N m.
+    rdot : array_like, shape (N, m)
+        Shape (wheel) speeds, rad/s.
+    h : float
+        The communication step, s.
+    tau_max : float, optional
+        The torque limit, N m (0 = none).
+
+    Returns
+    -------
+    dict
+        ``settling_time_0.001_s``, ``settling_time_1e-06_s``, ``rms_error_after_settling``, ``chattering_Nm_per_s``,
+        ``peak_tau_Nm``, ``integral_tau2_N2m2s``, ``peak_wheel_speed_rad_s``, ``time_in_saturation_s``,
+        ``final_pose_error``.
+    """
     t, e = np.asarray(t, float), np.asarray(e, float)
     tau_cmd, tau = np.asarray(tau_cmd, float), np.asarray(tau_applied, float)
     rdot = np.asarray(rdot, float)

@@ -87,9 +87,26 @@ def peak_torque(sc: Scenario, law, t_end: float) -> float:
 
 
 def run_one(sc: Scenario, law, t_end: float | None = None) -> dict:
-    """Simulate one controller on ``sc`` (its case's robustness inputs on: ``Scenario.simulate_kwargs``); returns
-    {"result", "metrics", "wall_time_s", "case", "steps" (per step t_k: "t", "tau" commanded, "err")}. With sensor noise the metrics and the result's pose_error_fro are
-    the true error (TruthLog), not what the law measured."""
+    """Simulate one controller on a scenario (its case's robustness inputs on: ``Scenario.simulate_kwargs``).
+
+    With sensor noise the metrics and the result's ``pose_error_fro`` are the true error (TruthLog), not what the law
+    measured.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario (one case of compare).
+    law : callable
+        The controller (the geometric law or a baseline).
+    t_end : float, optional
+        Horizon, s (default the scenario's).
+
+    Returns
+    -------
+    dict
+        ``result``, ``metrics``, ``wall_time_s``, ``case``, ``steps`` (per step t_k: ``t``, ``tau`` commanded,
+        ``err``).
+    """
     t_end = sc.t_end if t_end is None else t_end
     n_steps = int(round(t_end / sc.h))
     logged = StepLog(law)
@@ -156,18 +173,40 @@ def _fmt_poles(poles) -> str:
 
 def compare(scenario, controllers=None, out_dir=None, *, t_end: float | None = None, name: str | None = None,
             gain_rule: str = "rate", backend: str = "python", fmu_dir=None) -> dict:
-    """Run ``controllers`` (names; default: all for the scenario's system) on ``scenario`` (a spec dict, a TOML path,
-    a built-in spec name, a geosmc.spec.Spec, or a Scenario) and write out_dir/compare.csv, compare.json and
-    compare.html (if out_dir is set).
+    """Run the geometric SMC and the baselines on one scenario; write compare.csv, compare.json and compare.html.
+
     Cases: every controller on the nominal scenario (robustness inputs off), then — when the spec sets robustness
     inputs (``Scenario.robustness``) — every controller again with them on (rows with case = "robust"). The
     controllers of the robust case are tuned on what they know (the nominal scenario with the controller's model:
     controller.J when set; the same laws as the nominal rows otherwise).
-    gain_rule: "rate" (same local decay rates, default) or "peak" (same peak torque), see geosmc.baselines.gains.
-    backend: "python" (geosmc.simulate, sampled-data) or "fmu" (controller, plant and reference FMUs co-simulated,
-    with the AttitudeSensor or PoseSensor FMU when sensor noise is on; the gains are the same, computed in Python).
-    Returns {"scenario", "rows" (one dict per controller and case, the CSV columns), "runs" (name -> nominal run),
-    "robust_runs" (name -> robust run, empty without robustness inputs), "robustness", "gain_rule", "backend"}."""
+
+    Parameters
+    ----------
+    scenario : dict or str or Path or Spec or Scenario
+        A spec dict, a TOML path, a built-in spec name, a :class:`geosmc.spec.Spec`, or a Scenario.
+    controllers : list of str, optional
+        Controller names (default: all for the scenario's system).
+    out_dir : str or Path, optional
+        Where to write the three files (nothing written when None).
+    t_end : float, optional
+        Horizon, s (default the spec's).
+    name : str, optional
+        The scenario's name in the outputs.
+    gain_rule : {"rate", "peak"}, optional
+        "rate": the same local decay rates (default); "peak": the same peak torque (geosmc.baselines.gains).
+    backend : {"python", "fmu"}, optional
+        "python" (geosmc.simulate, sampled-data) or "fmu" (controller, plant and reference FMUs co-simulated, with
+        the AttitudeSensor or PoseSensor FMU when sensor noise is on; the gains are the same, computed in Python).
+    fmu_dir : str or Path, optional
+        The folder of the built FMUs (backend "fmu").
+
+    Returns
+    -------
+    dict
+        ``scenario``, ``rows`` (one dict per controller and case, the CSV columns), ``runs`` (name -> nominal run),
+        ``robust_runs`` (name -> robust run, empty without robustness inputs), ``robustness``, ``gain_rule``,
+        ``backend``.
+    """
     if backend not in ("python", "fmu"):
         raise ValueError(f"backend: must be 'python' or 'fmu', got {backend!r}")
     sc = scenario if isinstance(scenario, Scenario) else build_scenario(scenario, name)
@@ -231,6 +270,15 @@ def write_json(out, path) -> None:
 
 
 def write_csv(rows, path) -> None:
+    """Write compare's rows as compare.csv (the columns ``CSV_COLUMNS``).
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows of :func:`compare`.
+    path : str or Path
+        The CSV file.
+    """
     with Path(path).open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(CSV_COLUMNS)
@@ -239,7 +287,17 @@ def write_csv(rows, path) -> None:
 
 
 def table_markdown(rows) -> str:
-    """The metrics table as Markdown (what the docs' results page and the note carry)."""
+    """The metrics table of compare's rows as Markdown (what the docs' results page shows).
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows of :func:`compare` (or of compare.json: NaN read back as None shows as —).
+
+    Returns
+    -------
+    str
+    """
     cols = [("controller", "controller", None)]
     if any(r.get("case", "nominal") != "nominal" for r in rows):
         cols.append(("case", "case", None))

@@ -19,7 +19,22 @@ from ..validation import finite_array, nonnegative, positive
 
 @dataclass(frozen=True)
 class SlidingModeGains:
-    """λ (lambda_, 1/s): kinematic gain; k_s (1/s): reaching gain; tau_max (N m, 0 = no saturation)."""
+    """The gains of the sliding-mode tracking law (Thm 3.3 / Thm 4.2).
+
+    Parameters
+    ----------
+    lambda_ : float
+        λ, the kinematic gain of the sliding subgroup ξ = −λ ξ_u(g), 1/s (> 0).
+    k_s : float
+        The reaching gain, 1/s (> 0).
+    tau_max : float, optional
+        Saturation of each component of the commanded torque, N m (0 = no saturation, the default).
+
+    Raises
+    ------
+    ValueError
+        A gain that is not a positive finite number (``tau_max``: not ≥ 0), naming it.
+    """
 
     lambda_: float
     k_s: float
@@ -33,7 +48,17 @@ class SlidingModeGains:
 
 @dataclass
 class Reference:
-    """A reference sample: g_d ∈ G, ξ_d = (g_d⁻¹ ġ_d)^∨ and its time derivative ξ̇_d."""
+    """A reference sample: g_d ∈ G, ξ_d = (g_d⁻¹ ġ_d)^∨ and its time derivative ξ̇_d.
+
+    Parameters
+    ----------
+    g_d : ndarray
+        The desired group element (a matrix of the system's group).
+    xi_d : ndarray, shape (k,)
+        The desired body velocity (g_d⁻¹ ġ_d)^∨ (SI: rad/s, m/s).
+    xi_d_dot : ndarray, shape (k,)
+        Its time derivative (rad/s², m/s²).
+    """
 
     g_d: np.ndarray
     xi_d: np.ndarray
@@ -49,7 +74,34 @@ def _group_name(G) -> str:
 
 
 class SlidingModeTracking:
-    """τ = law(measurement, reference). ``system`` is a ReducedSystem, ``kin`` a KinematicController on its group."""
+    """The geometric sliding-mode tracking law: τ = law(g, r, ṙ, p, reference).
+
+    One law for every reduced system on a trivial principal bundle G × M: eq. (TckCtrl) of Thm 3.3 for an
+    unconstrained system, eq. (nhTckCtrl) of Thm 4.2 for a nonholonomic one (``system.constrained``).
+
+    Parameters
+    ----------
+    system : ReducedSystem
+        The law's model of the plant (its group, connection, mass matrix).
+    kin : KinematicController
+        A kinematic controller on ``system.group`` (Def. 3.1).
+    gains : SlidingModeGains
+        λ, k_s and the torque limit.
+
+    Raises
+    ------
+    ValueError
+        ``kin`` lives on another group than ``system``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from geosmc import SlidingModeTracking, SlidingModeGains, SO3LogController, Spacecraft, Reference
+    >>> law = SlidingModeTracking(Spacecraft(), SO3LogController(), SlidingModeGains(0.01, 0.02))
+    >>> ref = Reference(np.eye(3), np.zeros(3), np.zeros(3))
+    >>> law(np.eye(3), np.zeros(3), np.zeros(3), np.zeros(3), ref)  # at the reference, at rest: no torque
+    array([0., 0., 0.])
+    """
 
     def __init__(self, system, kin, gains: SlidingModeGains):
         if not _same_group(kin.group, system.group):

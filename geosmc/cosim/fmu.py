@@ -32,8 +32,13 @@ def status_name(status: int) -> str:
 class FMUError(RuntimeError):
     """An FMI call returned Error/Fatal (or Discard where a value was required).
 
-    ``partial``: when a co-simulation run stopped, the ``SimulationResult`` of the points recorded before the failing
-    call (None otherwise).
+    Parameters
+    ----------
+    message : str
+        What failed, with the FMU's own logged message.
+    partial : SimulationResult, optional
+        When a co-simulation run stopped: the points recorded before the failing call (None otherwise); kept as
+        ``self.partial``.
     """
 
     def __init__(self, message: str, partial=None):
@@ -106,11 +111,27 @@ def _expand(md_vars: dict, name: str, order: list) -> list:
 
 
 class FMUInstance:
-    """One loaded FMU (Co-Simulation by default, Model Exchange with ``kind='me'``; FMI 2.0 or, Co-Simulation
-    only, FMI 3.0 — from the model description).
+    """One loaded FMU (Co-Simulation by default, Model Exchange with ``kind='me'``; FMI 2.0 or, Co-Simulation only,
+    FMI 3.0 — from the model description).
 
     ``vars``: scalar element name → model variable (FMI 3.0: an array's elements all map to the array variable);
     ``variables``: variable name → model variable.
+
+    Parameters
+    ----------
+    name : str
+        The instance name.
+    path : str or Path
+        The ``.fmu`` file.
+    kind : {"cs", "me"}, optional
+        Co-Simulation or Model Exchange.
+    log : _Log, optional
+        A shared collector of the FMUs' log messages (default: its own).
+
+    Raises
+    ------
+    FileNotFoundError
+        No such file (the message says how to build or export the FMUs).
     """
 
     def __init__(self, name: str, path, *, kind: str = "cs", log: _Log | None = None):

@@ -33,7 +33,17 @@ _INDEX = re.compile(r"^(.*)\[([0-9,]+)\]$")
 
 
 def group_series(flat: dict) -> dict:
-    """{'R[1,1]': a, …, 'R[3,3]': b, 'x': c} → {'R': (N, 9), 'x': (N,)} (insertion order kept)."""
+    """Group flat FMU element series into arrays: ``{'R[1,1]': a, …, 'R[3,3]': b, 'x': c}`` → ``{'R': (N, 9), 'x': (N,)}``.
+
+    Parameters
+    ----------
+    flat : dict
+        Element name -> (N,) series (insertion order kept).
+
+    Returns
+    -------
+    dict
+    """
     out, groups = {}, {}
     for n, v in flat.items():
         m = _INDEX.match(n)
@@ -69,20 +79,29 @@ def make_loop(kind: str, insts: dict, schedule):
 
 @dataclass
 class CoSimulation:
-    """A fixed-step co-simulation of several FMUs.
-
-    fmus : instance name → FMU path. connections : [(src 'Inst.var', dst 'Inst.var'), …].
-    parameters : {'Inst.var': value} (arrays as flat lists or a scalar for all elements), for every run.
-    loop : 'auto' (compiled, Python fallback with a warning), 'native' (compiled or an error), 'python'.
+    """A fixed-step co-simulation of several FMUs (Gauss–Seidel along the direct-feedthrough graph).
 
     ``open()`` (or ``with``) loads the FMUs and plans once; ``run`` then reuses them until ``close()``. Without
     ``open()``, each ``run`` loads, runs and frees. Changing ``fmus``/``connections`` of an open co-simulation has no
     effect until it is closed.
 
-    reuse_records : record every run into the same buffers (kept while open, grown when a run needs more rows)
-    instead of fresh arrays: a run's result is then valid only until the next ``run`` (its series are views into
-    the buffers). For campaigns, which reduce each run to metrics before the next: a fresh (n, outputs) float64
-    record per run means fresh pages, i.e. one page fault per 4 KiB written, every run.
+    Parameters
+    ----------
+    fmus : dict
+        Instance name → FMU path.
+    connections : list of tuple
+        ``[(src 'Inst.var', dst 'Inst.var'), …]``.
+    parameters : dict, optional
+        ``{'Inst.var': value}`` (arrays as flat lists or a scalar for all elements), for every run.
+    echo_log : bool, optional
+        Print the FMUs' log messages as they come.
+    loop : {"auto", "native", "python"}, optional
+        "auto": compiled, Python fallback with a warning; "native": compiled or an error; "python".
+    reuse_records : bool, optional
+        Record every run into the same buffers (kept while open, grown when a run needs more rows) instead of fresh
+        arrays: a run's result is then valid only until the next ``run`` (its series are views into the buffers).
+        For campaigns, which reduce each run to metrics before the next: a fresh (n, outputs) float64 record per run
+        means fresh pages, i.e. one page fault per 4 KiB written, every run.
     """
 
     fmus: dict

@@ -64,7 +64,25 @@ def add_reference(fmu_dir: Path, name: str) -> None:
 
 
 def ensure_built(quiet: bool = True) -> Path:
-    """The folder with the FMUs built from the installed sources (built now if not cached)."""
+    """The folder with the FMUs built from the installed sources (built now if not cached).
+
+    The cache is ``$GEOSMC_CACHE_DIR``, else ``~/.cache/geosmc``, keyed by a hash of the sources, the compiler and
+    fmpy.
+
+    Parameters
+    ----------
+    quiet : bool, optional
+        No compiler output unless a build fails.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    ToolchainError
+        No C compiler, a failed compilation or an unwritable cache (one line saying which).
+    """
     cc = _compiler()
     root = cache_root() / "fmus"
     entry = root / _key(cc)

@@ -19,7 +19,17 @@ def sample_group(group, n: int, rng: np.random.Generator, scale: float = 1.0) ->
 
 @dataclass
 class PropertyReport:
-    """Measured worst cases. ``properties[name]`` = {"worst": float, "holds": bool, "detail": str}."""
+    """The measured worst cases of properties (i)–(iv) of Def. 3.1 (what :func:`check_properties` returns).
+
+    Parameters
+    ----------
+    controller : str
+        The controller's class name.
+    n_samples : int
+        Number of group elements sampled.
+    properties : dict
+        Property name -> ``{"worst": float, "holds": bool, "detail": str}``.
+    """
 
     controller: str
     n_samples: int
@@ -35,7 +45,29 @@ class PropertyReport:
 def check_properties(kin, n: int = 2000, seed: int = 0, tol: float = 1e-9, in_U=None) -> PropertyReport:
     """Measure properties (i)–(iv) of Def. 3.1 and the correctness of dV (against central differences of V).
 
-    in_U: predicate g -> bool selecting the neighbourhood U of (iv) (default: every sample off O with V > 0).
+    Parameters
+    ----------
+    kin : KinematicController
+        The controller to check.
+    n : int, optional
+        Number of sampled group elements (several regimes: near e, generic, near the singular set).
+    seed : int, optional
+        Seed of the sampler (``numpy.random.default_rng``).
+    tol : float, optional
+        Tolerance of the equalities (i), (ii) and of dV against finite differences.
+    in_U : callable, optional
+        Predicate g -> bool selecting the neighbourhood U of (iv) (default: every sample off O with V > 0).
+
+    Returns
+    -------
+    PropertyReport
+
+    Examples
+    --------
+    >>> from geosmc import SO3LogController, check_properties
+    >>> rep = check_properties(SO3LogController(), n=200)
+    >>> all(p["holds"] for p in rep.properties.values())
+    True
     """
     G = kin.group
     rng = np.random.default_rng(seed)

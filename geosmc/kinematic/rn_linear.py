@@ -8,6 +8,13 @@ from .base import KinematicController
 
 
 class RnLinearController(KinematicController):
+    """The linear kinematic controller on (Rⁿ, +): ξ_u = x, V = ½‖x‖², dV = x.
+
+    Parameters
+    ----------
+    n : int
+        The dimension of the group ``Rn(n)``.
+    """
     def __init__(self, n: int):
         self.group = Rn(n)
 

@@ -25,6 +25,22 @@ def beta_of(vz) -> float:
 
 
 class SE2LogController(KinematicController):
+    """The paper's kinematic controller on SE(2) (Section 5.2, Appendix B), built on the logarithm z = log g.
+
+    Parameters
+    ----------
+    k_b : float, optional
+        Weight of the heading correction β, > 2 (Appendix B); default 10.
+    k_1 : float, optional
+        Weight of ‖z‖²/2 in V_SE(2), 1/m² (> 0); default 0.01.
+    k_2 : float, optional
+        Weight of β²/2 in V_SE(2) (> 0); default 0.1.
+
+    Raises
+    ------
+    ValueError
+        A non-positive weight, or ``k_b`` ≤ 2.
+    """
     group = SE2
 
     def __init__(self, k_b: float = 10.0, k_1: float = 0.01, k_2: float = 0.1):

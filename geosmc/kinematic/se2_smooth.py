@@ -58,10 +58,29 @@ def one_minus_cos(c: float, s: float) -> float:
 
 
 class SE2SmoothController(KinematicController):
-    """ξ_u = (c_ν dV_x, 0, c_ω dV_θ) with V = k₁/2‖p‖² + k₂(1 − cos θ) + k₁₂ y sin θ (see the module docstring).
+    """A smooth kinematic controller on SE(2) (not in the paper): ξ_u = (c_ν dV_x, 0, c_ω dV_θ).
 
-    k_1 (1/m²·[V]), k_2, k_12 (1/m·[V]): the potential's weights, k₁₂² < k₁k₂; c_nu, c_omega: the gradient metric
-    (> 0). V is dimensionless here as in the paper; ξ_u has units (m, –, rad)."""
+    V = k₁/2‖p‖² + k₂(1 − cos θ) + k₁₂ y sin θ (see the module docstring). V is dimensionless as in the paper; ξ_u
+    has units (m, –, rad).
+
+    Parameters
+    ----------
+    k_1 : float, optional
+        Weight of ‖p‖²/2, 1/m² (> 0).
+    k_2 : float, optional
+        Weight of 1 − cos θ (> 0).
+    k_12 : float, optional
+        Weight of y sin θ, 1/m; k₁₂² < k₁k₂ (V positive definite).
+    c_nu : float, optional
+        The gradient metric's forward weight, m² (> 0).
+    c_omega : float, optional
+        The gradient metric's heading weight (> 0).
+
+    Raises
+    ------
+    ValueError
+        A non-positive weight or k₁₂² ≥ k₁k₂.
+    """
 
     group = SE2
     kind = KIND

@@ -7,7 +7,13 @@ from .base import MatrixLieGroup
 
 
 class Rn(MatrixLieGroup):
-    """Translations of R^n. Instances carry the dimension; elements are (n+1, n+1) homogeneous matrices."""
+    """The translation group (Rⁿ, +), as (n+1)×(n+1) homogeneous matrices.
+
+    Parameters
+    ----------
+    n : int
+        The dimension (≥ 1); two instances of the same dimension compare equal.
+    """
 
     def __init__(self, n: int):
         if int(n) < 1:

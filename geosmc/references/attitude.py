@@ -11,6 +11,13 @@ from ..lie import SO3
 
 @dataclass(frozen=True)
 class ConstantAttitude:
+    """A constant attitude reference: R_d, with zero body rate and acceleration.
+
+    Parameters
+    ----------
+    R_d : ndarray, shape (3, 3), optional
+        The desired rotation (body → inertial); default the identity.
+    """
     R_d: np.ndarray = field(default_factory=lambda: np.eye(3))
 
     def __call__(self, t: float) -> Reference:
@@ -19,8 +26,22 @@ class ConstantAttitude:
 
 @dataclass(frozen=True)
 class RestToRestSlew:
-    """R_d = exp(angle·s(τ)·â), τ = clamp((t − t0)/T, 0, 1), s = 10τ³ − 15τ⁴ + 6τ⁵ (zero rate and acceleration at
-    both ends). angle in rad, t0 and T in s."""
+    """A rest-to-rest slew about a fixed axis with a quintic profile.
+
+    R_d = exp(angle·s(τ)·â), τ = clamp((t − t0)/T, 0, 1), s = 10τ³ − 15τ⁴ + 6τ⁵ (zero rate and acceleration at both
+    ends).
+
+    Parameters
+    ----------
+    axis : tuple of 3 float, optional
+        The slew axis (normalized here), body frame.
+    angle : float, optional
+        The slew angle, rad (default π/2).
+    t0 : float, optional
+        Start time, s.
+    T : float, optional
+        Duration, s (> 0).
+    """
 
     axis: tuple = (0.0, 0.0, 1.0)
     angle: float = np.pi / 2
@@ -47,7 +68,15 @@ class RestToRestSlew:
 
 @dataclass(frozen=True)
 class MultiAxisTracking:
-    """R_d = exp(φ₁e₁)exp(φ₂e₂)exp(φ₃e₃), φᵢ = ampᵢ sin(freqᵢ t) (rad, rad/s)."""
+    """A smooth multi-axis attitude reference: R_d = exp(φ₁e₁)exp(φ₂e₂)exp(φ₃e₃), φᵢ = ampᵢ sin(freqᵢ t).
+
+    Parameters
+    ----------
+    amp : tuple of 3 float, optional
+        Amplitudes ampᵢ, rad.
+    freq : tuple of 3 float, optional
+        Angular frequencies freqᵢ, rad/s.
+    """
 
     amp: tuple = (0.2, 0.2, 0.2)
     freq: tuple = (0.05, 0.07, 0.03)

@@ -12,6 +12,19 @@ from ..lie import SE2
 
 @dataclass(frozen=True)
 class Lemniscate:
+    """The paper's lemniscate on SE(2): x_d = a_x cos(w_x t), y_d = a_y sin(w_y t), heading along the path.
+
+    Parameters
+    ----------
+    a_x : float, optional
+        Amplitude in x, m.
+    w_x : float, optional
+        Angular frequency in x, rad/s.
+    a_y : float, optional
+        Amplitude in y, m.
+    w_y : float, optional
+        Angular frequency in y, rad/s.
+    """
     a_x: float = 0.8  # m
     w_x: float = 0.1  # rad/s
     a_y: float = 0.6  # m

@@ -12,6 +12,15 @@ from ..lie import SE2
 
 @dataclass(frozen=True)
 class StraightLine:
+    """A straight line at constant speed on SE(2), starting at the origin.
+
+    Parameters
+    ----------
+    nu : float, optional
+        Forward speed, m/s.
+    theta : float, optional
+        Heading of the line, rad.
+    """
     nu: float = 0.1  # m/s
     theta: float = 0.0  # rad
 
@@ -23,6 +32,15 @@ class StraightLine:
 
 @dataclass(frozen=True)
 class Circle:
+    """A circle at constant speed and turn rate on SE(2): g_d(t) = exp(t (ν, 0, ω)^∧).
+
+    Parameters
+    ----------
+    nu : float, optional
+        Forward speed, m/s.
+    omega : float, optional
+        Turn rate, rad/s.
+    """
     nu: float = 0.1  # m/s
     omega: float = 0.1  # rad/s
 

@@ -31,6 +31,27 @@ def result_order(res):
 
 
 def write_scenario(res, out_dir, name: str, *, reference=None, extra=None) -> dict:
+    """Write one run's folder: result.csv, summary.json, the four-panel tracking.png and the system's own figures.
+
+    Parameters
+    ----------
+    res : SimulationResult
+        The run (``res.meta["spec"]``, when present, is written into summary.json so the run can be repeated).
+    out_dir : str or Path
+        The folder (created when missing).
+    name : str
+        The scenario name, for the figures' titles and summary.json.
+    reference : SimulationResult, optional
+        A Python run of the same problem: its maximum deviation goes into summary.json and its curves (dashed)
+        into the figures.
+    extra : dict, optional
+        More keys for summary.json.
+
+    Returns
+    -------
+    dict
+        The summary written.
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     res.to_csv(out / "result.csv", order=result_order(res))

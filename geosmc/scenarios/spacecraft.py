@@ -9,8 +9,35 @@ from ..spec import load_spec, simulate_spec
 
 def spacecraft_scenario(mode: str = "slew", t_end: float = 900.0, gains=None, sample_time: float | None = None,
                         n_out: int = 3001, limits: bool = True, **kw):
-    """Run ``spacecraft_<mode>`` on the Python simulator; ``sample_time`` None runs the continuous law (LSODA),
-    else sampled-data at that step with an RK4 plant. Returns a SimulationResult whose meta holds the margins."""
+    """Run ``spacecraft_<mode>`` on the Python simulator.
+
+    Parameters
+    ----------
+    mode : {"slew", "track"}, optional
+        The built-in spec ``spacecraft_slew`` or ``spacecraft_track``.
+    t_end : float, optional
+        Horizon, s.
+    gains : dict, optional
+        ``[controller]`` keys to override (``{"lambda": 0.05}``).
+    sample_time : float, optional
+        None runs the continuous law (LSODA); else sampled-data at that step, s, with an RK4 plant.
+    n_out : int, optional
+        Rows kept.
+    limits : bool, optional
+        False turns the torque and wheel-speed limits off.
+    **kw
+        Passed to the simulator.
+
+    Returns
+    -------
+    SimulationResult
+        Its meta holds the actuator margins.
+
+    Raises
+    ------
+    ValueError
+        ``mode`` not "slew" or "track".
+    """
     if mode not in ("slew", "track"):
         raise ValueError(f"mode: must be 'slew' or 'track', got {mode!r}")
     over = [f"run.t_end={t_end!r}", "run.backend=python", f"run.n_out={n_out}"]

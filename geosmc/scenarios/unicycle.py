@@ -27,9 +27,25 @@ def paper_initial_state() -> InitialState:
 
 
 def paper_unicycle(t_end: float = 200.0, sample_time: float | None = 1e-3, n_out: int = 4001, **kw):
-    """Run the paper's scenario in Python. sample_time = None runs the continuous law (LSODA; slow once the error
-    reaches the chattering regime, see docs/errata.md, "Where the paper is wrong"); the default is the
-    sampled-data law at 1 ms with an RK4 plant at the same step (what the FMU co-simulation does)."""
+    """Run the paper's unicycle scenario (Table 1, lemniscate) in Python.
+
+    Parameters
+    ----------
+    t_end : float, optional
+        Horizon, s.
+    sample_time : float or None, optional
+        None runs the continuous law (LSODA; slow once the error reaches the chattering regime, see docs/errata.md,
+        "Where the paper is wrong"); the default is the sampled-data law at 1 ms with an RK4 plant at the same step
+        (what the FMU co-simulation does).
+    n_out : int, optional
+        Rows kept.
+    **kw
+        Passed to :func:`geosmc.simulate.simulate`.
+
+    Returns
+    -------
+    SimulationResult
+    """
     s = load_spec("unicycle")
     extra = {} if sample_time is None else {"sample_time": sample_time, "plant_integrator": "rk4",
                                             "substep": sample_time}

@@ -27,7 +27,20 @@ from .result import SimulationResult
 
 @dataclass
 class InitialState:
-    """g0 ∈ G, r0, rdot0 ∈ TM (shape), p0 (momentum; empty if the system has none)."""
+    """The initial state of a closed loop: g0 ∈ G, (r0, ṙ0) ∈ TM and the momentum p0.
+
+    Parameters
+    ----------
+    g0 : ndarray
+        The initial group element (a matrix of the system's group).
+    r0 : ndarray, shape (m,)
+        The initial shape (wheel angles, joint angles; rad or m).
+    rdot0 : ndarray, shape (m,)
+        The initial shape velocity (rad/s or m/s).
+    p0 : ndarray, shape (n_p,)
+        The initial momentum (empty when the system has none). ``InitialState.from_velocity`` computes it from a
+        body velocity ξ0.
+    """
 
     g0: np.ndarray
     r0: np.ndarray
@@ -64,7 +77,24 @@ class InitialState:
 
 
 class ClosedLoop:
-    """Plant (a ReducedSystem) + SlidingModeTracking law + reference, packed as one ODE."""
+    """Plant (a ReducedSystem) + SlidingModeTracking law + reference, packed as one ODE.
+
+    Parameters
+    ----------
+    law : SlidingModeTracking or a law with the same interface
+        The controller; ``law.system`` is its model of the plant.
+    reference : callable
+        t -> :class:`geosmc.control.Reference`.
+    actuator : callable, optional
+        (τ, ṙ) -> the applied τ (saturation), or None.
+    disturbance : callable, optional
+        (t, g, r, ṙ, ξ, p, τ_applied) -> (shape torque, extra momentum rate): what the plant feels and the law does
+        not model (e.g. ``SpacecraftEnvironment``), or None.
+    plant : ReducedSystem, optional
+        The plant's own model when it differs from the law's (e.g. a dispersed inertia); default ``law.system``.
+    measurement : callable, optional
+        (t, plant, law_system, g, r, ṙ, p) -> (g, p) the law sees (sensor noise), or None.
+    """
 
     def __init__(self, law, reference, actuator=None, disturbance=None, plant=None, measurement=None):
         self.law = law
@@ -151,15 +181,57 @@ def simulate(law, reference, x0: InitialState, t_end: float, *, n_out: int = 200
              measurement=None) -> SimulationResult:
     """Simulate the closed loop from x0 over [0, t_end] s.
 
-    sample_time: None for the continuous law; h > 0 (s) for sampled-data (ZOH) control. Output is sampled at n_out
-    equally spaced points (continuous) or at every communication point (sampled-data, thinned to ≤ n_out rows).
-    plant_integrator (sampled-data only): "DOP853" (rtol 1e-10, atol 1e-12 per step) or "rk4" (fixed substep ≤
-    ``substep`` s). delay_steps: apply the law's output computed delay_steps communication steps earlier (0 = none;
-    used to show that a co-simulation has no hidden delay). progress: show a progress bar (tqdm, on stderr) of the
-    sampled-data loop. disturbance: what the plant feels beyond the law's model (see ``ClosedLoop``), e.g. a
-    ``SpacecraftEnvironment``. plant: the plant's system when it differs from the law's model (default the law's). measurement: what the law
-    sees of the plant's state (see ``ClosedLoop``), e.g. an ``AttitudeSensorNoise``. A law with a controller state
-    (module docstring) needs ``sample_time``; its state at the output points is the series ``controller_state``.
+    Parameters
+    ----------
+    law : SlidingModeTracking or a law with the same interface
+        The controller (``law.system`` the plant unless ``plant`` is given).
+    reference : callable
+        t -> :class:`geosmc.control.Reference`.
+    x0 : InitialState
+        The initial state.
+    t_end : float
+        The horizon, s.
+    n_out : int, optional
+        Output rows: equally spaced points (continuous), or every communication point thinned to ≤ n_out rows
+        (sampled-data).
+    sample_time : float, optional
+        None for the continuous law; h > 0 (s) for sampled-data (zero-order hold) control; t_end must be a multiple.
+    method : str, optional
+        ``solve_ivp`` method of the continuous law (default LSODA).
+    rtol, atol : float, optional
+        ``solve_ivp`` tolerances of the continuous law.
+    actuator : callable, optional
+        (τ, ṙ) -> applied τ (saturation), see :class:`ClosedLoop`.
+    t_eval : array_like, optional
+        Output times of the continuous law instead of ``n_out`` equally spaced ones, s.
+    plant_integrator : {"DOP853", "rk4"}, optional
+        The plant's integrator between samples (sampled-data only): DOP853 (rtol 1e-10, atol 1e-12 per step) or
+        fixed-step RK4 (substep ≤ ``substep``), the FMUs' scheme.
+    substep : float, optional
+        The RK4 substep bound, s.
+    delay_steps : int, optional
+        Apply the law's output computed this many communication steps earlier (0 = none; used to show that a
+        co-simulation has no hidden delay).
+    progress : bool, optional
+        Show a progress bar (tqdm, on stderr) of the sampled-data loop.
+    disturbance : callable, optional
+        What the plant feels beyond the law's model (see :class:`ClosedLoop`), e.g. a ``SpacecraftEnvironment``.
+    plant : ReducedSystem, optional
+        The plant's system when it differs from the law's model (default the law's).
+    measurement : callable, optional
+        What the law sees of the plant's state (see :class:`ClosedLoop`), e.g. an ``AttitudeSensorNoise``.
+
+    Returns
+    -------
+    SimulationResult
+        A law with a controller state (module docstring) records it as the series ``controller_state``.
+
+    Raises
+    ------
+    ValueError
+        ``t_end`` not a multiple of ``sample_time``; a law with a controller state without ``sample_time``.
+    RuntimeError
+        ``solve_ivp`` failed.
     """
     t_end = positive("t_end", t_end)
     cl = ClosedLoop(law, reference, actuator, disturbance, plant, measurement)

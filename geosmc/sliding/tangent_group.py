@@ -15,6 +15,20 @@ import numpy as np
 
 
 class TangentGroup:
+    """The Lie group TG = G × 𝔤 of Lemma 3.1 and its sliding subgroup G_SL = {ξ = −λ ξ_u(g)}.
+
+    Parameters
+    ----------
+    kin : KinematicController
+        The kinematic controller ξ_u on G.
+    lambda_ : float
+        λ of the product σ₁ * σ₂ = (g₁g₂, ξ₁ + ξ₂ + λ(ξ_u(g₁) + ξ_u(g₂) − ξ_u(g₁g₂))), 1/s (> 0).
+
+    Raises
+    ------
+    ValueError
+        ``lambda_`` not a positive finite number.
+    """
     def __init__(self, kin, lambda_: float):
         from ..validation import positive
 

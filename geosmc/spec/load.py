@@ -27,10 +27,21 @@ BUILTIN_DIR = "specs"  # geosmc/specs/*.toml, package data
 
 @dataclass
 class Spec:
-    """A validated, fully resolved scenario.
+    """A validated, fully resolved scenario spec (what :func:`load_spec` returns).
 
-    name : the built-in name or the file stem. source : where it was read from. data : table -> key -> value
-    (SI units; arrays as nested lists). overrides : the ``KEY=VALUE`` strings applied on top of the source.
+    ``spec["plant"]`` is a table; ``spec.kind`` the system kind; ``spec.replace(*overrides)`` a new spec with more
+    overrides.
+
+    Parameters
+    ----------
+    name : str
+        The built-in name or the file stem.
+    source : str
+        Where it was read from.
+    data : dict
+        Table -> key -> value, every default filled in (SI units; arrays as nested lists).
+    overrides : list of str, optional
+        The ``"table.key=VALUE"`` strings applied on top of the source.
     """
 
     name: str
@@ -90,7 +101,27 @@ def _builtin_files() -> dict:
 
 
 def builtin_text(name: str) -> str:
-    """The TOML text of a built-in spec (with its comments), e.g. to copy and edit."""
+    """The TOML text of a built-in spec (with its comments), e.g. to copy and edit.
+
+    Parameters
+    ----------
+    name : str
+        A built-in spec name (:func:`builtin_names`).
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    SpecError
+        No built-in spec of that name (the message lists them).
+
+    Examples
+    --------
+    >>> "[plant]" in builtin_text("unicycle")
+    True
+    """
     files = _builtin_files()
     if name not in files:
         raise SpecError(f"no built-in spec {name!r} (built-in: {', '.join(sorted(files))})")
@@ -165,7 +196,28 @@ def load_spec(source, overrides=()) -> Spec:
 
 
 def parse_override(item: str) -> tuple:
-    """``"table.key=VALUE"`` → (table, key, value), VALUE parsed as a TOML value (bare words become strings)."""
+    """Parse one ``"table.key=VALUE"`` override (the command line's ``--set``).
+
+    Parameters
+    ----------
+    item : str
+        ``table.key=VALUE``; VALUE is parsed as a TOML value (bare words become strings).
+
+    Returns
+    -------
+    tuple
+        (table, key, value).
+
+    Raises
+    ------
+    SpecError
+        No ``=``, a key that is not ``table.key``, or an unknown table.
+
+    Examples
+    --------
+    >>> parse_override("controller.lambda=0.05")
+    ('controller', 'lambda', 0.05)
+    """
     if "=" not in item:
         raise SpecError(f"--set {item!r}: expected KEY=VALUE, e.g. controller.lambda=0.05")
     key, raw = item.split("=", 1)

@@ -27,6 +27,9 @@ import importlib
 from dataclasses import dataclass, field
 from importlib import metadata
 
+__all__ = ["SystemKit", "Built", "KitError", "register", "unregister", "discover", "names", "get", "kits",
+           "ENTRY_POINT_GROUP", "BUILTIN"]
+
 ENTRY_POINT_GROUP = "geosmc.systems"
 # the kits that ship with geosmc: system kind -> module holding ``KIT``
 BUILTIN = {
@@ -44,9 +47,22 @@ class KitError(LookupError):
 class Built:
     """What :meth:`SystemKit.build` makes of a spec (the Python side of a run).
 
-    plant : ReducedSystem (the true plant). law : the controller (``law(g, r, ṙ, p, ref) -> τ`` with
-    ``law.evaluate``). reference : callable t -> Reference. initial : InitialState. actuator, measurement : the
-    simulator's robustness hooks (None = off). extra : anything else the kit wants its runners to have.
+    Parameters
+    ----------
+    plant : ReducedSystem
+        The true plant.
+    law : callable
+        The controller (``law(g, r, ṙ, p, ref) -> τ`` with ``law.evaluate``).
+    reference : callable
+        t -> Reference.
+    initial : InitialState
+        The initial state.
+    actuator : callable, optional
+        The simulator's actuator hook (saturation), None = off.
+    measurement : callable, optional
+        The simulator's measurement hook (sensor noise), None = off.
+    extra : dict, optional
+        Anything else the kit wants its runners to have.
     """
 
     plant: object
@@ -408,7 +424,25 @@ _discovered = False
 
 
 def register(kit: SystemKit, *, replace: bool = False) -> SystemKit:
-    """Add ``kit`` to the registry under ``kit.name`` (``replace``: allow overriding an existing one)."""
+    """Add a kit to the registry under ``kit.name``.
+
+    Parameters
+    ----------
+    kit : SystemKit or type
+        A kit instance (a subclass is instantiated without arguments).
+    replace : bool, optional
+        Allow overriding an existing kit of that name.
+
+    Returns
+    -------
+    SystemKit
+        The registered kit.
+
+    Raises
+    ------
+    KitError
+        Not a named SystemKit, or the name is taken (without ``replace``).
+    """
     if isinstance(kit, type):
         kit = kit()
     if not isinstance(kit, SystemKit) or not kit.name:
@@ -420,6 +454,13 @@ def register(kit: SystemKit, *, replace: bool = False) -> SystemKit:
 
 
 def unregister(name: str) -> None:
+    """Remove the kit of system kind ``name`` from the registry (no error when there is none).
+
+    Parameters
+    ----------
+    name : str
+        The system kind.
+    """
     _KITS.pop(name, None)
 
 
@@ -429,7 +470,18 @@ def _load(module: str, attr: str = "KIT") -> SystemKit:
 
 
 def discover(refresh: bool = False) -> None:
-    """Import the built-in kits and every ``geosmc.systems`` entry point (once; ``refresh``: again)."""
+    """Import the built-in kits and every ``geosmc.systems`` entry point (once).
+
+    Parameters
+    ----------
+    refresh : bool, optional
+        Look again (e.g. after installing a package).
+
+    Raises
+    ------
+    KitError
+        An entry point that fails to load, is not a SystemKit, or whose kit has another name.
+    """
     global _discovered
     if _discovered and not refresh:
         return
@@ -460,7 +512,27 @@ def names() -> list:
 
 
 def get(name: str) -> SystemKit:
-    """The kit of system kind ``name`` (raises ``KitError`` listing the known ones)."""
+    """The kit of system kind ``name``.
+
+    Parameters
+    ----------
+    name : str
+        ``system.kind`` of a spec.
+
+    Returns
+    -------
+    SystemKit
+
+    Raises
+    ------
+    KitError
+        No such kind (the message lists the known ones).
+
+    Examples
+    --------
+    >>> get("spacecraft").fmu_models
+    ('AttitudeReference', 'SpacecraftSMC', 'Spacecraft3RW')
+    """
     discover()
     try:
         return _KITS[name]
@@ -469,6 +541,12 @@ def get(name: str) -> SystemKit:
 
 
 def kits() -> list:
+    """The registered kits, built-in first.
+
+    Returns
+    -------
+    list of SystemKit
+    """
     discover()
     return list(_KITS.values())
 

@@ -4,7 +4,8 @@ import importlib
 
 import pytest
 
-MODULES = ["geosmc", "geosmc.spec.load", "geosmc.simulate.simulator"]
+MODULES = ["geosmc", "geosmc.spec.load", "geosmc.simulate.simulator", "geosmc.control.sliding_mode",
+           "geosmc.kinematic.checker", "geosmc.baselines.mrp_feedback", "geosmc.compare.metrics", "geosmc.systems.kit"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -15,6 +15,22 @@ from ...validation import finite_array, positive
 
 
 class ArmTestbed(ReducedSystem):
+    """A two-link arm on a translating base, (R², +) with a shape-dependent metric (a testbed, not in the paper).
+
+    Parameters
+    ----------
+    a, b, c : float, optional
+        The metric's constants, kg m² (> 0, with a c − c² − b² > 0: positive definite for all r).
+    I_lock : tuple of 2 float, optional
+        The locked inertia's diagonal, kg.
+    A : array_like, shape (2, 2), optional
+        The (constant, invertible) local form of the connection.
+
+    Raises
+    ------
+    ValueError
+        A non-positive constant, a metric that is not positive definite, a non-finite entry.
+    """
     shape_dim = 2
     momentum_dim = 2
     constrained = False

@@ -20,6 +20,21 @@ PHI_DOT_MAX_DEFAULT = 6000.0 * 2.0 * np.pi / 60.0  # rad/s
 
 
 class Spacecraft(ConstantReducedSystem):
+    """A rigid spacecraft with three reaction wheels on its body axes: Q = SO(3) × T³ (Section 5.1).
+
+    Parameters
+    ----------
+    J : array_like, shape (3, 3), optional
+        Hub inertia without the wheels' spin inertia, kg m², symmetric positive definite (default: the project's
+        spacecraft).
+    Js : array_like, shape (3,), optional
+        Wheel spin inertias, kg m², > 0 (default: HR16-class wheels).
+
+    Raises
+    ------
+    ValueError
+        ``J`` not symmetric positive definite, ``Js`` not positive, a wrong shape or a non-finite entry.
+    """
     group = SO3
     shape_dim = 3
     momentum_dim = 3

@@ -16,6 +16,26 @@ TABLE1 = {"mu": 3.0, "J_R": 0.025, "J_sigma": 6e-5, "rho": 0.05, "d": 0.165}
 
 
 class Unicycle(ConstantReducedSystem):
+    """The paper's unicycle: Q = SE(2) × T², nonholonomic (no slip; Section 5.2, Table 1).
+
+    Parameters
+    ----------
+    mu : float, optional
+        Mass, kg.
+    J_R : float, optional
+        Body yaw inertia, kg m².
+    J_sigma : float, optional
+        Wheel inertia, kg m².
+    rho : float, optional
+        Wheel radius, m.
+    d : float, optional
+        Half the wheel track, m.
+
+    Raises
+    ------
+    ValueError
+        A parameter that is not a positive finite number.
+    """
     group = SE2
     shape_dim = 2
     momentum_dim = 0
