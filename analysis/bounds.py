@@ -16,8 +16,8 @@ import math
 import numpy as np
 from scipy import optimize
 
-from geosmc.kinematic import SO3LogController, SE2LogController
-from geosmc.lie import SO3, SE2
+from geosmc.kinematic import SO3LogController
+from geosmc.lie import SO3
 
 from .models import V_vec, dV_vec, xi_u_vec, exp_pose_vec
 

@@ -6,7 +6,7 @@ import math
 import numpy as np
 
 from geosmc.lie import SE2
-from geosmc.references import MultiAxisTracking, StraightLine, Circle, Lemniscate
+from geosmc.references import MultiAxisTracking, Lemniscate
 
 from .bounds import spacecraft_bounds, so3_y_inf, unicycle_bounds
 from .empirical import fit_decay_rate, log, unicycle_local_runs, summarize_unicycle_runs

@@ -1,7 +1,6 @@
 """Empirical decay rates: batch fixed-step RK4 of the error systems and exponential fits above the numerical floor."""
 from __future__ import annotations
 
-import math
 import sys as _sys
 
 import numpy as np

@@ -34,6 +34,12 @@ RECORDS = {
                                  ("compare.json",)),
     "compare_unicycle": ("geosmc compare unicycle", ["-m", "geosmc.cli", "compare", "unicycle", "--out", "{out}"],
                          ("compare.json",)),
+    "compare_unicycle_peak": ("geosmc compare unicycle --gain-rule peak (same peak ‖τ‖)",
+                              ["-m", "geosmc.cli", "compare", "unicycle", "--gain-rule", "peak", "--out", "{out}"],
+                              ("compare.json",)),
+    "compare_spacecraft_robust": ("geosmc compare spacecraft_robust --backend fmu (nominal and robust rows)",
+                                  ["-m", "geosmc.cli", "compare", "spacecraft_robust", "--backend", "fmu", "--out",
+                                   "{out}"], ("compare.json",)),
     "compare_rotor_slew": ("geosmc compare rotor_slew",
                            ["-m", "geosmc.cli", "compare", "rotor_slew", "--out", "{out}"], ("compare.json",)),
 }

@@ -164,7 +164,7 @@ def main(argv=None):
     models = a.model or MODELS
     ok = True
     with ThreadPoolExecutor(max_workers=len(models)) as ex:
-        for name, good, msg in ex.map(lambda m: build_model(m, cc, fmi_inc, gen_root, None if a.no_zip else out_dir, a.force,
+        for _name, good, msg in ex.map(lambda m: build_model(m, cc, fmi_inc, gen_root, None if a.no_zip else out_dir, a.force,
                                          shlex.split(a.cflags) if a.cflags else None), models):
             if not good:
                 ok = False

@@ -18,13 +18,15 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import time
+import types
 
 LIMIT_S = 86400.0      # one day
 MEASURE_S = 0.25       # stepping time before the projection is trusted
 MIN_STEPS = 3
 BAR_AFTER_S = 3.0      # "a run expected to take more than a few seconds"
 
-_OPTIONS = contextvars.ContextVar("geosmc_run_options", default={"progress": False, "force": False})
+_OPTIONS = contextvars.ContextVar("geosmc_run_options",
+                                  default=types.MappingProxyType({"progress": False, "force": False}))
 
 
 class RunTooLong(ValueError):

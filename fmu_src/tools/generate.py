@@ -529,13 +529,13 @@ def write_xml3(decl, scalars, states, ders, token):
         return (f'    <{tag} valueReference="{vr_of[base]}" dependencies="{" ".join(map(str, d))}" '
                 f'dependenciesKind="{" ".join("dependent" for _ in d)}"/>')
 
-    for vr, base, sc, _ in rows[1:]:
+    for _vr, base, sc, _ in rows[1:]:
         if sc[0].causality == "output":
             L.append(unknown("Output", base, sc))
-    for vr, base, sc, _ in rows[1:]:
+    for _vr, base, sc, _ in rows[1:]:
         if sc[0].derivative_of is not None:
             L.append(unknown("ContinuousStateDerivative", base, sc))
-    for vr, base, sc, _ in rows[1:]:
+    for _vr, base, sc, _ in rows[1:]:
         s0 = sc[0]
         if (s0.causality == "output" or s0.state or s0.derivative_of is not None) and initial(s0) == "calculated":
             L.append(unknown("InitialUnknown", base, sc, with_deps=False))
@@ -565,7 +565,7 @@ def write_header3(decl, scalars):
          "enum { V3_TIME = 0, V3_FLOAT64 = 1, V3_INT32 = 2 };",
          "enum { VK_INDEPENDENT = 5 };"]
     typ, first, size, kinds, names = [], [], [], [], []
-    for vr, base, sc, shape in rows:
+    for _vr, base, sc, _shape in rows:
         names.append(base)
         if not sc:
             typ.append("V3_TIME"); first.append(0); size.append(1); kinds.append("VK_INDEPENDENT")

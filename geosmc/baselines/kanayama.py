@@ -75,7 +75,7 @@ def kanayama_command(e, xi_d, gains: KanayamaGains) -> np.ndarray:
 def kanayama_command_rate(e, e_dot, xi_d, xi_d_dot, gains: KanayamaGains) -> np.ndarray:
     x_e, y_e, th_e = e
     xd, yd, thd = e_dot
-    v_r, w_r = xi_d[0], xi_d[2]
+    v_r = xi_d[0]
     vr_dot, wr_dot = xi_d_dot[0], xi_d_dot[2]
     c, s = math.cos(th_e), math.sin(th_e)
     v_dot = vr_dot * c - v_r * s * thd + gains.K_x * xd

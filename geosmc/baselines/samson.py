@@ -94,7 +94,7 @@ def samson_command(e, xi_d, gains: SamsonGains, k=None) -> np.ndarray:
 def samson_command_rate(e, e_dot, xi_d, xi_d_dot, gains: SamsonGains) -> np.ndarray:
     e1, e2, e3 = e
     d1, d2, d3 = e_dot
-    v_d, w_d = xi_d[0], xi_d[2]
+    v_d = xi_d[0]
     vd_dot, wd_dot = xi_d_dot[0], xi_d_dot[2]
     k1, k1_dot, k2 = samson_gains_k(xi_d, xi_d_dot, gains)
     v_dot = vd_dot * math.cos(e3) - v_d * math.sin(e3) * d3 + k1_dot * e1 + k1 * d1

@@ -6,6 +6,8 @@ Subclasses provide the model; everything else (Christoffel symbols, plant vector
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from .christoffel import christoffel
@@ -14,7 +16,7 @@ from .christoffel import christoffel
 class ReducedSystem:
     """Base class. Shapes: k = dim G, m = dim M, n_p = number of momentum components (0 if ξ is fixed by ṙ)."""
 
-    group = None
+    group: Any = None  # the structure group, set by each subclass
     shape_dim: int = 0
     momentum_dim: int = 0
     constrained: bool = False  # True: nonholonomic (𝔸, 𝕄̄, ξ ∈ 𝔤̄); the tracking law then uses eq. (nhw)
@@ -109,7 +111,9 @@ class ConstantReducedSystem(ReducedSystem):
     """A reduced system whose A (or 𝔸), A†, 𝕄 do not depend on r: set ``_A``, ``_A_dagger``, ``_M`` in __init__.
     Christoffel symbols and the r-derivatives of A† vanish, so no finite differences are taken."""
 
-    _A = _A_dagger = _M = None
+    _A: Any = None
+    _A_dagger: Any = None
+    _M: Any = None
 
     def A(self, r=None):
         return self._A

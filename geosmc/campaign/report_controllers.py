@@ -240,7 +240,7 @@ def write_report(out) -> dict:
             parts.append(f'<p><img alt="{name}" src="data:image/png;base64,{png}"></p>')
         parts.append("<h2>Paired comparison (per sample, the same inputs)</h2>")
         rows = []
-        for m, p in s["paired"].items():
+        for p in s["paired"].values():
             r = {"metric": p["label"], "samples": p["samples"], **{c: p["first"][c] for c in s["controllers"]},
                  "ties": p["ties"], "none": p["none"]}
             rows.append(r)

@@ -102,5 +102,5 @@ def unicycle_libcosim(t_end: float = 8.0, h: float = 1e-3, gains=None, fmu_dir=N
     meta = {"backend": "fmu", "importer": "libcosimpy (libcosim fixed-step)", "communication_step": h,
             "t_end": t_end, "wall_time_s": wall, "real_time_factor": t_end / wall if wall > 0 else float("inf"),
             "fmus": paths, "system": "Unicycle", "gains": {"lambda": g["lambda"], "k_s": g["k_s"], "tau_max": 0.0}}
-    del ex
+    ex = None  # free the execution (the closures above hold it)
     return SimulationResult(t=np.asarray(ts), series=series, meta=meta)

@@ -128,7 +128,7 @@ class CoSimulation:
     def is_open(self) -> bool:
         return self._insts is not None
 
-    def open(self) -> "CoSimulation":
+    def open(self) -> CoSimulation:
         if self._insts is not None:
             return self
         if self.loop not in LOOPS:
@@ -155,7 +155,7 @@ class CoSimulation:
         for inst in (insts or {}).values():
             inst.close()
 
-    def __enter__(self) -> "CoSimulation":
+    def __enter__(self) -> CoSimulation:
         return self.open()
 
     def __exit__(self, *exc) -> None:

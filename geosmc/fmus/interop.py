@@ -120,7 +120,7 @@ def run_jacobi(loop: Loop, fmu_dir, n: int, init: str = "transfer", role: str = 
                 insts[dr].set(dv, v)
 
         if init == "zeros":
-            for sr, sv, dr, dv in loop.connections:
+            for _sr, _sv, dr, dv in loop.connections:
                 insts[dr].set(dv, 0.0)
         else:  # Gauss–Seidel at t_0: the controller's inputs from the reference and the plant, then the torque
             for r in ("controller", "plant"):

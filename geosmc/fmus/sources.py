@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
-import os
 from pathlib import Path
 
 _SKIP_DIRS = {"fuzz", "__pycache__"}

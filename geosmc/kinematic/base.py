@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from typing import Any
 
 import numpy as np
 
@@ -13,7 +14,7 @@ class KinematicController(ABC):
     ⟨dV_G(g); g η⟩ = dV(g) · η.
     """
 
-    group = None
+    group: Any = None  # the group instance (SO3, SE2, Rn(n), …), set by each subclass
 
     @abstractmethod
     def xi_u(self, g) -> np.ndarray:

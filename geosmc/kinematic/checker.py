@@ -89,7 +89,7 @@ def check_properties(kin, n: int = 2000, seed: int = 0, tol: float = 1e-9, in_U=
     # (ii) oddness
     odd = [float(np.linalg.norm(kin.xi_u(G.inverse(g)) + kin.xi_u(g))) for g in gs]
     k = int(np.argmax(odd))
-    rep.properties["ii"] = {"worst": odd[k], "holds": odd[k] <= 1e-9 * max(1.0, np.linalg.norm(kin.xi_u(gs[k]))),
+    rep.properties["ii"] = {"worst": odd[k], "holds": odd[k] <= 1e-9 * max(1.0, float(np.linalg.norm(kin.xi_u(gs[k])))),
                             "detail": f"max |ξ_u(g⁻¹) + ξ_u(g)|; at log(g) = {np.round(G.log(gs[k]), 4).tolist()}"}
 
     # (iii) descent off O ∪ {e}
@@ -108,7 +108,7 @@ def check_properties(kin, n: int = 2000, seed: int = 0, tol: float = 1e-9, in_U=
                             "detail": f"inf y(g) over {len(U)} samples of U; sup y = {np.max(ys):.4g}"}
 
     # dV is the differential of V (central differences along body directions)
-    errs = []
+    errs: list[float] = []
     smooth = [g for g in regular if not kin.in_singular_set(g, 1e-3)]  # FD must not straddle a jump of V
     for g in smooth[:200]:
         hstep = 1e-6 * min(1.0, float(np.linalg.norm(G.log(g))))  # small against the distance to e

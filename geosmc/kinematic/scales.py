@@ -127,7 +127,7 @@ def check_by_scale(kin, n: int = 300, seed: int = 0, tol: float = 1e-9, refine: 
 # -------------------------------------------------------------------------------------------------------------
 def _paths(group, rng, n_paths: int):
     """Continuous paths s ∈ [0, 1] ↦ g(s) through the group that cross θ = ±π (SE(2)) or ϑ = π (SO(3))."""
-    out = []
+    out: list = []
     for _ in range(n_paths):
         if group is SE2:
             a = np.concatenate([rng.uniform(-2, 2, 2), [rng.uniform(-math.pi, math.pi)]])
@@ -174,7 +174,8 @@ def singular_set(kin, n_paths: int = 60, n_points: int = 400, seed: int = 1, n_z
     """Zeros of ξ_u away from e, and where ξ_u jumps / V has a kink along random paths (see the module docstring)."""
     G = kin.group
     rng = np.random.default_rng(seed)
-    jumps, kinks = {}, {}
+    jumps: dict[str, int] = {}
+    kinks: dict[str, int] = {}
     s = np.linspace(0.0, 1.0, n_points)
     for path in _paths(G, rng, n_paths):
         U = np.array([kin.xi_u(path(x)) for x in s])

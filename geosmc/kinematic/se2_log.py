@@ -98,4 +98,4 @@ class SE2LogController(KinematicController):
         pe = np.asarray(g)[:2, 2]
         if near_pi and abs(pe[1]) <= tol:
             return True
-        return abs(z[0]) <= tol and np.linalg.norm(z) > tol
+        return bool(abs(z[0]) <= tol and np.linalg.norm(z) > tol)

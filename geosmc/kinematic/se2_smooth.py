@@ -129,7 +129,7 @@ class SE2SmoothController(KinematicController):
     def xi_u_rate(self, g, xi) -> np.ndarray:
         x, y, c, s = _pose(g)
         vx, vy, w = (float(v) for v in xi)
-        qx, qy = c * x + s * y, -s * x + c * y
+        qy = -s * x + c * y
         qx_dot = w * qy + vx
         y_dot = s * vx + c * vy
         return np.array([self.c_nu * (self.k_1 * qx_dot + 2.0 * self.k_12 * s * c * w), 0.0,

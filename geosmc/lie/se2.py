@@ -184,7 +184,8 @@ class SE2Group(MatrixLieGroup):
 
     def random(self, rng: np.random.Generator, scale: float = 1.0) -> np.ndarray:
         """Translation uniform in [−scale, scale]² (m), heading uniform in (−π, π]."""
-        return self.from_pose(*rng.uniform(-scale, scale, 2), rng.uniform(-np.pi, np.pi))
+        x, y = rng.uniform(-scale, scale, 2)
+        return self.from_pose(x, y, rng.uniform(-np.pi, np.pi))
 
     def _sample(self, regime: int, rng: np.random.Generator, scale: float) -> np.ndarray:
         """1: near e (|ξ| = 1e-7 … 1e-2); 2: heading near ±π (cut locus), translation in the box; else: translation in
@@ -194,7 +195,8 @@ class SE2Group(MatrixLieGroup):
             return self.exp(v / np.linalg.norm(v) * 10 ** rng.uniform(-7, -2))
         if regime == 2:
             th = np.pi - 10 ** rng.uniform(-6, -1)
-            return self.from_pose(*rng.uniform(-scale, scale, 2), th * rng.choice([-1, 1]))
+            x, y = rng.uniform(-scale, scale, 2)
+            return self.from_pose(x, y, th * rng.choice([-1, 1]))
         return self.random(rng, scale)
 
 

@@ -132,8 +132,8 @@ class SO3Group(MatrixLieGroup):
         else:
             s = 2.0 * math.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
             q = [(R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s]
-        q = np.array(q)
-        return q if q[0] >= 0 else -q
+        qa = np.array(q)
+        return qa if qa[0] >= 0 else -qa
 
     def matrix(self, R) -> np.ndarray:
         """The element as a matrix (used for ‖I − g_e‖_F)."""

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -48,7 +49,7 @@ class InitialState:
     p0: np.ndarray
 
     @classmethod
-    def from_velocity(cls, system, g0, xi0=None, r0=None, rdot0=None) -> "InitialState":
+    def from_velocity(cls, system, g0, xi0=None, r0=None, rdot0=None) -> InitialState:
         """The initial state from the body velocity ξ₀ (e.g. the spacecraft's angular rate Ω₀, rad/s) instead of
         the momentum: p₀ solves ξ₀ = −A(r₀)ṙ₀ + I⁻¹(r₀)p₀ (eq. xi). r0, rdot0 default to zero. A nonholonomic
         system has no momentum (ξ = −𝔸ṙ): there ``xi0`` must agree with ``rdot0``.
@@ -242,6 +243,8 @@ def simulate(law, reference, x0: InitialState, t_end: float, *, n_out: int = 200
         raise ValueError("sample_time: this law carries a sampled-data controller state (e.g. an integral term); "
                          "run it with sample_time = h > 0")
     wall0 = time.perf_counter()
+    ts: Any  # sample times: an array (continuous) or a growing list (sampled-data)
+    Y: Any
     if sample_time is None:
         ts = np.linspace(0.0, t_end, n_out) if t_eval is None else np.asarray(t_eval, float)
         sol = solve_ivp(cl.rhs, (0.0, t_end), y0, method=method, t_eval=ts, rtol=rtol, atol=atol)
@@ -334,9 +337,9 @@ def record(cl: ClosedLoop, ts, Y, controller_states=None) -> SimulationResult:
     at each point when it has one)."""
     S = cl.system
     keys = ("pose_error_fro", "xi_e_norm", "varsigma_norm", "tau_norm", "V_G", "W", "dW_dt_theory")
-    ser = {k: [] for k in keys}
+    ser: dict[str, list] = {k: [] for k in keys}
     ser.update({"tau": [], "xi_e": [], "varsigma": [], "xi_aux": []})
-    outs = {}
+    outs: dict[str, Any] = {}
     XC = [None] * len(ts) if controller_states is None else controller_states
     for t, y, xc in zip(ts, Y, XC):
         tau, d = cl.control(t, y, xc)

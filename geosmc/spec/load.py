@@ -72,7 +72,7 @@ class Spec:
                 lines.append(f"{k} = {_toml_value(v)}")
         return "\n".join(lines) + "\n"
 
-    def replace(self, *overrides: str) -> "Spec":
+    def replace(self, *overrides: str) -> Spec:
         """A new spec with more ``KEY=VALUE`` overrides applied."""
         return resolve(self.name, self.source, self.data, list(overrides), prior=self.overrides)
 

@@ -24,6 +24,7 @@ True
 from __future__ import annotations
 
 import importlib
+from typing import Any
 from dataclasses import dataclass, field
 from importlib import metadata
 
@@ -68,7 +69,7 @@ class Built:
     plant: object
     law: object
     reference: object
-    initial: object
+    initial: Any
     actuator: object = None
     measurement: object = None
     extra: dict = field(default_factory=dict)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from geosmc.analysis.cases import analyze_unicycle
-from geosmc.analysis.empirical import summarize_unicycle_runs, unicycle_local_runs
+from geosmc.analysis.empirical import unicycle_local_runs
 from geosmc.analysis.models import UnicycleErrorModel
 from geosmc.analysis.unicycle_smooth import SMOOTH_GAINS, reference_box, smooth_kin
 from geosmc.systems import Unicycle

@@ -110,7 +110,6 @@ def test_mrp_closed_loop_is_J_ddw_eq_minus_K_sigma_minus_P_dw():
     sc = Spacecraft()
     P = np.array([[20.0, 1.0, 0.0], [1.0, 15.0, 2.0], [0.0, 2.0, 12.0]])
     law = MRPFeedback(sc, MRPFeedbackGains(K=0.7, P=P))
-    ref = Lemniscate  # unused
     from geosmc.references import MultiAxisTracking
 
     tr = MultiAxisTracking(amp=(0.3, 0.2, 0.4), freq=(0.05, 0.07, 0.03))

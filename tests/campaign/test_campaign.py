@@ -3,8 +3,6 @@ and 20-run campaigns on a two-worker LocalCluster: identical rows for 1 and 2 wo
 loop, resume without losing or repeating a run, an FMU error in a run recorded as failed (the campaign goes on)."""
 import json
 import math
-import os
-import shutil
 
 import numpy as np
 import pytest

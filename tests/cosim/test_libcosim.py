@@ -8,7 +8,6 @@ value transfer makes the first step use the law at t_0. The reference loop below
 import math
 
 import numpy as np
-import pytest
 
 import libcosimpy  # noqa: E402,F401  (a test dependency: a missing libcosimpy fails, never skips)
 

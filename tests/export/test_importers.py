@@ -43,7 +43,7 @@ INIT = {"fmpy": "zeros", "libcosim": "transfer", "ecos": "transfer"}
 RUN = {"fmpy": I.run_fmpy_ssp, "libcosim": I.run_libcosim_ssp, "ecos": I.run_ecos_ssp}
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _spec(scenario, tmpdir):
     from pathlib import Path
 

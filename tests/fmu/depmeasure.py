@@ -191,7 +191,6 @@ def initial(unzipped, model, n_points=4, seed=2):
     period h), an Integer one to its neighbour; a perturbed value that fails the model's rules is skipped."""
     md = unzipped[model][1]
     rng = np.random.default_rng(seed)
-    byname = {v.name: v for v in md.modelVariables}
     unknown = [u.variable.name for u in md.initialUnknowns]
     dep = {k: set() for k in unknown}
 

@@ -91,7 +91,7 @@ def test_instantiate_with_wrong_guid_returns_null(unzipped):
     d, md = unzipped["Lemniscate"]
     fmu = FMU2Slave(guid="{00000000-0000-0000-0000-000000000000}", unzipDirectory=d,
                     modelIdentifier="Lemniscate", instanceName="x")
-    with pytest.raises(Exception):
+    with pytest.raises(Exception, match="Failed to instantiate model"):  # fmpy raises a bare Exception
         fmu.instantiate()
     fmu.freeLibrary()
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.linalg import logm
 
-from fmutools import expm_so3, hat, run_cs
+from fmutools import expm_so3, run_cs
 
 J = np.diag([900.0, 800.0, 600.0])
 JS = 0.0796

@@ -307,7 +307,7 @@ def test_instantiate_with_half_of_the_memory_callbacks_refused(unzipped):
     cb.logger = fmi2CallbackLoggerTYPE(lambda env, inst, st, cat, msg: log.append(msg.decode()))
     cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier="Lemniscate", instanceName="half")
-    with pytest.raises(Exception):
+    with pytest.raises(Exception, match="Failed to instantiate model"):  # fmpy raises a bare Exception
         fmu.instantiate(callbacks=cb)
     assert any("allocateMemory and freeMemory must both be given" in m for m in log)
     fmu.freeLibrary()

@@ -31,7 +31,7 @@ class RotorPDGains:
         object.__setattr__(self, "tau_max", nonnegative("tau_max", self.tau_max))
 
     @classmethod
-    def matched(cls, alpha: float, beta: float, tau_max: float = 0.0) -> "RotorPDGains":
+    def matched(cls, alpha: float, beta: float, tau_max: float = 0.0) -> RotorPDGains:
         """Poles at −α, −β (1/s): K_d = α + β, K_p = αβ."""
         return cls(K_p=alpha * beta, K_d=alpha + beta, tau_max=tau_max)
 
