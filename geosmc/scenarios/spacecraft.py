@@ -1,4 +1,4 @@
-"""The spacecraft scenarios in the project's physical setting (NOTES.md), from the built-in specs
+"""The spacecraft scenarios in the project's physical setting (docs/specs.md, "The physical setting"), from the built-in specs
 ``spacecraft_slew`` (90° rest-to-rest slew) and ``spacecraft_track`` (multi-axis tracking from a 10° error).
 The gains keep torque and wheel speed inside the HR16-class limits: the commanded torque scales like
 k_s λ (J + J_φ) ϑ, so k_s λ ≈ 2e-4 keeps |τ| < 0.2 N m."""

@@ -43,7 +43,7 @@ def test_so3_dV_finite_on_singular_set():
 
 
 def test_se2_property_ii_violated_by_exactly_2_kb_beta():
-    """v_z(g⁻¹) = −v_z(g) ⇒ β(g⁻¹) = β(g) (β even): ξ_u(g⁻¹) + ξ_u(g) = (0, 0, 2 k_b β(g)) (NOTES.md)."""
+    """v_z(g⁻¹) = −v_z(g) ⇒ β(g⁻¹) = β(g) (β even): ξ_u(g⁻¹) + ξ_u(g) = (0, 0, 2 k_b β(g)) (the paper's notes, shared/paper/NOTES.md)."""
     kin = SE2LogController(k_b=10.0)
     rep = check_properties(kin, n=800, seed=5)
     assert not rep.properties["ii"]["holds"]
@@ -56,7 +56,7 @@ def test_se2_property_ii_violated_by_exactly_2_kb_beta():
 
 
 def test_se2_xi_u_has_no_limit_at_identity():
-    """Along z = ε(1, 1, 0)/√2, ξ_u → (0, 0, −k_b π/4) as ε → 0 (NOTES.md), while ξ_u(e) = 0 by convention."""
+    """Along z = ε(1, 1, 0)/√2, ξ_u → (0, 0, −k_b π/4) as ε → 0 (the paper's notes), while ξ_u(e) = 0 by convention."""
     kin = SE2LogController(k_b=10.0)
     for eps in (1e-3, 1e-6, 1e-9):
         g = SE2.exp(eps * np.array([1, 1, 0]) / math.sqrt(2))

@@ -199,7 +199,7 @@ def test_smooth_smc_spec_builds_the_python_twin():
 
 
 def test_class_defaults_are_the_builtin_specs():
-    """The plant classes' constructor defaults (Table 1; NOTES.md's spacecraft) are the built-in specs' plants."""
+    """The plant classes' constructor defaults (Table 1; docs/specs.md, "The physical setting") are the built-in specs' plants."""
     from geosmc.systems import Spacecraft, Unicycle
     from geosmc.systems.spacecraft import PHI_DOT_MAX_DEFAULT, TAU_MAX_DEFAULT
     from geosmc.systems.unicycle import TABLE1

@@ -12,7 +12,7 @@ from ...bundle import ConstantReducedSystem
 from ...lie import SO3
 from ...validation import positive_vector, spd_matrix
 
-# The physical setting of this project (NOTES.md; Basilisk's scenarioAttitudeFeedbackRW): HR16-class wheels.
+# The physical setting of this project (docs/specs.md, "The physical setting"; Basilisk's scenarioAttitudeFeedbackRW): HR16-class wheels.
 J_DEFAULT = np.diag([900.0, 800.0, 600.0])  # kg m²
 JS_DEFAULT = np.array([0.0796, 0.0796, 0.0796])  # kg m² (50 N m s at 6000 rpm)
 TAU_MAX_DEFAULT = 0.2  # N m
