@@ -1,11 +1,14 @@
 """write_report(quick=True) writes the three files with the agreed JSON shape."""
 import json
 
+import pytest
+
 from geosmc.analysis.report import write_report
 
 KEYS = ("params", "gains", "measured_rate", "certified_rate", "bound_state_rate", "bound_w_rate", "margin", "verdict")
 
 
+@pytest.mark.slow  # 68 s of call time measured (the whole quick report); make test runs it, make test-fast not
 def test_write_report_quick(tmp_path):
     write_report(tmp_path, quick=True, progress=False)
     for f in ("index.html", "report.md", "report.json"):

@@ -19,6 +19,9 @@ from geosmc.campaign.running import run_batch
 from geosmc.campaign.sampling import sample
 from geosmc.spec import load_spec
 
+# a Dask cluster per module and worker deaths/timeouts: 15 s setup, 10-25 s per test measured (make test-fast skips)
+pytestmark = pytest.mark.slow
+
 SPEC = ["run.t_end=300.0"]  # 3000 steps of 0.1 s: the timeout check runs after steps 2000 and 3000
 N, BATCH, TARGET = 12, 4, 5  # sample 5: the second of batch 1 (samples 4..7)
 T_HOOK = 150.0               # s: the middle of the run
