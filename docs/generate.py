@@ -160,6 +160,32 @@ def _stamp_line(stamp: dict) -> str:
             f"({stamp.get('date', '?')}), by `{stamp.get('command', '?')}`.")
 
 
+# cli_bench.json: case -> (numerator command, denominator, target key)
+_CLI_CASES = (("help", "help", "bare", "help_over_bare_python_max"),
+              ("version", "version", "bare", "version_over_bare_python_max"),
+              ("simulate", "simulate", "imports", "simulate_over_imports_plus_run_max"),
+              ("report_check", "report", "simulate_spec", "report_check_over_simulate_max"))
+
+
+def _cli_bench_table(b: dict) -> list:
+    """The whole-process ratios of ``geosmc bench --cli-only`` (its cli_bench.json) as a table."""
+    cmds, targets = b.get("commands", {}), b.get("targets", {})
+    L = [f"Whole processes, back to back, medians of {b.get('repeat', '?')} pairs.", "",
+         "| process | against | wall ratio | CPU ratio | target | wall s |", "|---|---|---|---|---|---|"]
+    for case, num, den, tkey in _CLI_CASES:
+        r = b.get(case)
+        if not r:
+            continue
+        against = cmds.get(den, den) + (" + the run's own setup and loop" if case == "simulate" else "")
+        t = targets.get(tkey)
+        met = "" if t is None else (" (met)" if r["ratio_wall"] <= t else " (not met)")
+        L.append(f"| `{cmds.get(num, num)}` | `{against}` | {r['ratio_wall']:.2f}× | {r['ratio_cpu']:.2f}× | "
+                 f"≤ {t:g}×{met} | {r['wall_s']:.3g} |" if t is not None else
+                 f"| `{cmds.get(num, num)}` | `{against}` | {r['ratio_wall']:.2f}× | {r['ratio_cpu']:.2f}× | | "
+                 f"{r['wall_s']:.3g} |")
+    return L
+
+
 def results_tables(results: Path | None = None) -> str:
     """Markdown of the committed measurements under ``results`` (default docs/results): each folder holds the JSON a
     command wrote and ``stamp.json`` (commit, machine, date, command)."""
@@ -182,7 +208,7 @@ def results_tables(results: Path | None = None) -> str:
             L += [table_markdown(data["rows"]), ""]
         bench_p = folder / "cli_bench.json"
         if bench_p.is_file():
-            L += ["```text", json.dumps(json.loads(bench_p.read_text()), indent=1)[:4000], "```", ""]
+            L += _cli_bench_table(json.loads(bench_p.read_text())) + [""]
         for fig in sorted(folder.glob("*.png")):
             L += [f"![{fig.stem}](/results/{folder.name}/{fig.name})", ""]
     return "\n".join(L) if L else "No results committed yet (`make results`).\n"

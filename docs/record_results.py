@@ -40,6 +40,8 @@ RECORDS = {
     "compare_spacecraft_robust": ("geosmc compare spacecraft_robust --backend fmu",
                                   ["-m", "geosmc.cli", "compare", "spacecraft_robust", "--backend", "fmu", "--out",
                                    "{out}"], ("compare.json",)),
+    "bench_cli": ("geosmc bench --cli-only (the command line's whole-process ratios)",
+                  ["-m", "geosmc.cli", "bench", "--cli-only", "--out", "{out}"], ("cli_bench.json",)),
     "compare_rotor_slew": ("geosmc compare rotor_slew",
                            ["-m", "geosmc.cli", "compare", "rotor_slew", "--out", "{out}"], ("compare.json",)),
 }
