@@ -22,7 +22,7 @@ Facts (each measured by a test in tests/core/test_kinematic_smooth.py):
   kinematic flow ġ = −g ξ_u) and is an equality on the curve {dV_x = dV_θ = 0} ∋ e. By Brockett's condition no
   smooth ξ_u with zero lateral component can do better: ξ_u vanishes on a curve through e, so inf y = 0 on every
   neighbourhood of e (along ker K, y = O(ε²); property (iv) fails for every C¹ constrained ξ_u, not only for this one).
-- Property (ii) fails at second order (ξ_u(g⁻¹) + ξ_u(g) = O(|θ| |p|)); Lemma 3.1 (ii) does not need it (README).
+- Property (ii) fails at second order (ξ_u(g⁻¹) + ξ_u(g) = O(|θ| |p|)); Lemma 3.1 (ii) does not need it (docs/analysis.md).
 - Linearization at e: dV ≈ P z, ξ_u ≈ K z with P = [[k₁, 0, 0], [0, k₁, k₁₂], [0, k₁₂, k₂]], K = diag(c_ν, 0, c_ω) P,
   i.e. ξ_u ≈ (k_x z_x, 0, k_θ θ + k_y z_y) with k_x = c_ν k₁, k_θ = c_ω k₂, k_y = c_ω k₁₂. Along a reference with
   constant ξ_d = (ν_d, 0, ω_d) on the sliding set, the lateral/heading pair obeys z̈_y + λk_θ ż_y + λk_y ν_d z_y = 0
@@ -58,10 +58,29 @@ def one_minus_cos(c: float, s: float) -> float:
 
 
 class SE2SmoothController(KinematicController):
-    """ξ_u = (c_ν dV_x, 0, c_ω dV_θ) with V = k₁/2‖p‖² + k₂(1 − cos θ) + k₁₂ y sin θ (see the module docstring).
+    """A smooth kinematic controller on SE(2) (not in the paper): ξ_u = (c_ν dV_x, 0, c_ω dV_θ).
 
-    k_1 (1/m²·[V]), k_2, k_12 (1/m·[V]): the potential's weights, k₁₂² < k₁k₂; c_nu, c_omega: the gradient metric
-    (> 0). V is dimensionless here as in the paper; ξ_u has units (m, –, rad)."""
+    V = k₁/2‖p‖² + k₂(1 − cos θ) + k₁₂ y sin θ (see the module docstring). V is dimensionless as in the paper; ξ_u
+    has units (m, –, rad).
+
+    Parameters
+    ----------
+    k_1 : float, optional
+        Weight of ‖p‖²/2, 1/m² (> 0).
+    k_2 : float, optional
+        Weight of 1 − cos θ (> 0).
+    k_12 : float, optional
+        Weight of y sin θ, 1/m; k₁₂² < k₁k₂ (V positive definite).
+    c_nu : float, optional
+        The gradient metric's forward weight, m² (> 0).
+    c_omega : float, optional
+        The gradient metric's heading weight (> 0).
+
+    Raises
+    ------
+    ValueError
+        A non-positive weight or k₁₂² ≥ k₁k₂.
+    """
 
     group = SE2
     kind = KIND
@@ -110,7 +129,7 @@ class SE2SmoothController(KinematicController):
     def xi_u_rate(self, g, xi) -> np.ndarray:
         x, y, c, s = _pose(g)
         vx, vy, w = (float(v) for v in xi)
-        qx, qy = c * x + s * y, -s * x + c * y
+        qy = -s * x + c * y
         qx_dot = w * qy + vx
         y_dot = s * vx + c * vy
         return np.array([self.c_nu * (self.k_1 * qx_dot + 2.0 * self.k_12 * s * c * w), 0.0,

@@ -24,8 +24,12 @@ True
 from __future__ import annotations
 
 import importlib
+from typing import Any
 from dataclasses import dataclass, field
 from importlib import metadata
+
+__all__ = ["SystemKit", "Built", "KitError", "register", "unregister", "discover", "names", "get", "kits",
+           "ENTRY_POINT_GROUP", "BUILTIN"]
 
 ENTRY_POINT_GROUP = "geosmc.systems"
 # the kits that ship with geosmc: system kind -> module holding ``KIT``
@@ -44,15 +48,28 @@ class KitError(LookupError):
 class Built:
     """What :meth:`SystemKit.build` makes of a spec (the Python side of a run).
 
-    plant : ReducedSystem (the true plant). law : the controller (``law(g, r, ṙ, p, ref) -> τ`` with
-    ``law.evaluate``). reference : callable t -> Reference. initial : InitialState. actuator, measurement : the
-    simulator's robustness hooks (None = off). extra : anything else the kit wants its runners to have.
+    Parameters
+    ----------
+    plant : ReducedSystem
+        The true plant.
+    law : callable
+        The controller (``law(g, r, ṙ, p, ref) -> τ`` with ``law.evaluate``).
+    reference : callable
+        t -> Reference.
+    initial : InitialState
+        The initial state.
+    actuator : callable, optional
+        The simulator's actuator hook (saturation), None = off.
+    measurement : callable, optional
+        The simulator's measurement hook (sensor noise), None = off.
+    extra : dict, optional
+        Anything else the kit wants its runners to have.
     """
 
     plant: object
     law: object
     reference: object
-    initial: object
+    initial: Any
     actuator: object = None
     measurement: object = None
     extra: dict = field(default_factory=dict)
@@ -81,7 +98,7 @@ class SystemKit:
     name: str = ""
     title: str = ""
     # result.csv's schema: the series both backends record, in this order (after t; one absent from a run, e.g. a
-    # sensor's when the noise is off, is skipped), then those only one backend can produce (README, "result.csv")
+    # sensor's when the noise is off, is skipped), then those only one backend can produce (docs/outputs.md, "result.csv")
     result_series: tuple = ()
     result_series_only: dict = {}  # backend ("fmu" / "python") -> series
     builtin_specs: tuple = ()
@@ -136,6 +153,21 @@ class SystemKit:
             keys = [f"{k} = {d!r}" if d is not None else f"{k} (optional)" for k, (_, d) in schema.items()]
             lines.append(f"#   {kind}: " + ", ".join(keys))
         return "\n".join(lines) + "\n"
+
+    def schema_tables(self) -> dict:
+        """The spec schema of this system by table, for the generated reference (docs/specs.md).
+
+        Returns
+        -------
+        dict
+            ``{"plant": {key: (check, default)}, "controller": {kind: {key: (check, default)}}, "reference":
+            {kind: {...}}, "initial": {key: (check, default)}}``; ``check.doc`` (when set) states the rule. The
+            default reads ``PLANT`` and ``INITIAL`` of the kit's schema module ``self.module`` when it has one;
+            a kit that keeps its schema elsewhere overrides this.
+        """
+        mod = getattr(self, "module", None)
+        return {"plant": dict(getattr(mod, "PLANT", {})), "controller": self.controllers,
+                "reference": self.references, "initial": dict(getattr(mod, "INITIAL", {}))}
 
     campaign_schema: dict | None = None  # the [campaign] keys the kit's sampler reads (None: no campaigns)
 
@@ -368,7 +400,25 @@ _discovered = False
 
 
 def register(kit: SystemKit, *, replace: bool = False) -> SystemKit:
-    """Add ``kit`` to the registry under ``kit.name`` (``replace``: allow overriding an existing one)."""
+    """Add a kit to the registry under ``kit.name``.
+
+    Parameters
+    ----------
+    kit : SystemKit or type
+        A kit instance (a subclass is instantiated without arguments).
+    replace : bool, optional
+        Allow overriding an existing kit of that name.
+
+    Returns
+    -------
+    SystemKit
+        The registered kit.
+
+    Raises
+    ------
+    KitError
+        Not a named SystemKit, or the name is taken (without ``replace``).
+    """
     if isinstance(kit, type):
         kit = kit()
     if not isinstance(kit, SystemKit) or not kit.name:
@@ -380,6 +430,13 @@ def register(kit: SystemKit, *, replace: bool = False) -> SystemKit:
 
 
 def unregister(name: str) -> None:
+    """Remove the kit of system kind ``name`` from the registry (no error when there is none).
+
+    Parameters
+    ----------
+    name : str
+        The system kind.
+    """
     _KITS.pop(name, None)
 
 
@@ -389,7 +446,18 @@ def _load(module: str, attr: str = "KIT") -> SystemKit:
 
 
 def discover(refresh: bool = False) -> None:
-    """Import the built-in kits and every ``geosmc.systems`` entry point (once; ``refresh``: again)."""
+    """Import the built-in kits and every ``geosmc.systems`` entry point (once).
+
+    Parameters
+    ----------
+    refresh : bool, optional
+        Look again (e.g. after installing a package).
+
+    Raises
+    ------
+    KitError
+        An entry point that fails to load, is not a SystemKit, or whose kit has another name.
+    """
     global _discovered
     if _discovered and not refresh:
         return
@@ -420,7 +488,27 @@ def names() -> list:
 
 
 def get(name: str) -> SystemKit:
-    """The kit of system kind ``name`` (raises ``KitError`` listing the known ones)."""
+    """The kit of system kind ``name``.
+
+    Parameters
+    ----------
+    name : str
+        ``system.kind`` of a spec.
+
+    Returns
+    -------
+    SystemKit
+
+    Raises
+    ------
+    KitError
+        No such kind (the message lists the known ones).
+
+    Examples
+    --------
+    >>> get("spacecraft").fmu_models
+    ('AttitudeReference', 'SpacecraftSMC', 'Spacecraft3RW')
+    """
     discover()
     try:
         return _KITS[name]
@@ -429,6 +517,12 @@ def get(name: str) -> SystemKit:
 
 
 def kits() -> list:
+    """The registered kits, built-in first.
+
+    Returns
+    -------
+    list of SystemKit
+    """
     discover()
     return list(_KITS.values())
 

@@ -12,7 +12,7 @@ from ...bundle import ConstantReducedSystem
 from ...lie import SO3
 from ...validation import positive_vector, spd_matrix
 
-# The physical setting of this project (NOTES.md; Basilisk's scenarioAttitudeFeedbackRW): HR16-class wheels.
+# The physical setting of this project (docs/specs.md, "The physical setting"; Basilisk's scenarioAttitudeFeedbackRW): HR16-class wheels.
 J_DEFAULT = np.diag([900.0, 800.0, 600.0])  # kg m²
 JS_DEFAULT = np.array([0.0796, 0.0796, 0.0796])  # kg m² (50 N m s at 6000 rpm)
 TAU_MAX_DEFAULT = 0.2  # N m
@@ -20,6 +20,21 @@ PHI_DOT_MAX_DEFAULT = 6000.0 * 2.0 * np.pi / 60.0  # rad/s
 
 
 class Spacecraft(ConstantReducedSystem):
+    """A rigid spacecraft with three reaction wheels on its body axes: Q = SO(3) × T³ (Section 5.1).
+
+    Parameters
+    ----------
+    J : array_like, shape (3, 3), optional
+        Hub inertia without the wheels' spin inertia, kg m², symmetric positive definite (default: the project's
+        spacecraft).
+    Js : array_like, shape (3,), optional
+        Wheel spin inertias, kg m², > 0 (default: HR16-class wheels).
+
+    Raises
+    ------
+    ValueError
+        ``J`` not symmetric positive definite, ``Js`` not positive, a wrong shape or a non-finite entry.
+    """
     group = SO3
     shape_dim = 3
     momentum_dim = 3

@@ -69,7 +69,7 @@ class SpacecraftProblem:
     sensor: dict | None = None
 
     @classmethod
-    def from_spec(cls, spec) -> "SpacecraftProblem":
+    def from_spec(cls, spec) -> SpacecraftProblem:
         """The problem of a loaded spacecraft spec (its run settings t_end, h, n_out stay in ``spec["run"]``)."""
         from . import schema
 
@@ -78,7 +78,7 @@ class SpacecraftProblem:
             kw.pop(k)
         return cls(h_int=spec["run"]["h_int"], **kw)
 
-    def with_(self, **fields) -> "SpacecraftProblem":
+    def with_(self, **fields) -> SpacecraftProblem:
         """A copy with ``fields`` replaced (an unknown name is a TypeError naming it)."""
         return dataclasses.replace(self, **fields) if fields else self
 

@@ -46,7 +46,7 @@ class UnicycleProblem:
     sensor: dict | None = None
 
     @classmethod
-    def from_spec(cls, spec) -> "UnicycleProblem":
+    def from_spec(cls, spec) -> UnicycleProblem:
         """The problem of a loaded unicycle spec (its run settings t_end, h, n_out stay in ``spec["run"]``). For a
         baseline controller.kind: the geometric law's loop with its lambda, k_s (the runners swap it in)."""
         from . import schema
@@ -57,7 +57,7 @@ class UnicycleProblem:
         r = spec["reference"]
         return cls(h_int=spec["run"]["h_int"], lemniscate={k: r[k] for k in ("a_x", "w_x", "a_y", "w_y")}, **kw)
 
-    def with_(self, **fields) -> "UnicycleProblem":
+    def with_(self, **fields) -> UnicycleProblem:
         """A copy with ``fields`` replaced (an unknown name is a TypeError naming it)."""
         return dataclasses.replace(self, **fields) if fields else self
 
