@@ -42,7 +42,23 @@ CASES = ("nominal", "robust")
 
 
 def load_spec(spec) -> dict:
-    """The resolved spec tables (geosmc.spec.load_spec: a dict, a TOML path or a built-in name; a Spec as is)."""
+    """The resolved spec tables of ``spec`` (geosmc.spec.load_spec; a Spec as is).
+
+    Parameters
+    ----------
+    spec : Spec, dict, path or str
+        A loaded spec, a dict of tables, a TOML path or a built-in name.
+
+    Returns
+    -------
+    dict
+        Table name -> table.
+
+    Raises
+    ------
+    SpecError
+        The spec is invalid (the message names the key).
+    """
     return _resolve(spec).data
 
 
@@ -59,6 +75,41 @@ def _resolve(spec):
 
 @dataclass
 class Scenario:
+    """What every controller of a comparison runs on (one case of one spec).
+
+    Parameters
+    ----------
+    name : str
+        The label of the comparison.
+    kind : str
+        The system kind (geosmc.systems.kit).
+    system : ReducedSystem
+        The controllers' model of the plant (what they are built and tuned on).
+    reference : callable
+        t -> Reference.
+    x0 : InitialState
+        The initial state.
+    t_end, h, h_int : float
+        Horizon, communication step and the plant's internal step (s).
+    n_out : int
+        Rows of each run's record.
+    tau_max : float
+        The torque limit the controllers know and saturate at (N m, 0 = none; the unicycle's is 0).
+    phi_dot_max : float
+        The wheel-speed limit (rad/s, 0 = none).
+    geometric : dict
+        The geometric law's gains from ``[controller]``.
+    spec : dict
+        The resolved spec tables (the FMU backend runs them).
+    robustness : dict
+        The spec's robustness inputs that are on (``SystemKit.robustness``; {} = no robust case).
+    case : {"nominal", "robust"}
+        Which case this is.
+    plant : ReducedSystem, optional
+        The true plant when it differs from ``system`` (robust case with a model mismatch).
+    model : ReducedSystem, optional
+        The controllers' model in the robust case when the spec sets one (controller.J).
+    """
     name: str
     kind: str  # the system kind (geosmc.systems.kit)
     system: object  # the controllers' model of the plant (what they are built and tuned on)
@@ -127,8 +178,27 @@ def robustness_inputs(spec) -> dict:
 
 
 def build_scenario(spec, name: str | None = None) -> Scenario:
-    """The nominal Scenario of a spec (a dict of tables, a geosmc.spec.Spec, a TOML path or a built-in name), its
-    robustness inputs in ``robustness`` (``Scenario.robust()`` is the robust case)."""
+    """The nominal Scenario of a spec, its robustness inputs in ``robustness``.
+
+    ``Scenario.robust()`` is the robust case.
+
+    Parameters
+    ----------
+    spec : Spec, dict, path or str
+        A loaded spec, a dict of tables, a TOML path or a built-in name; ``controller.kind`` must be
+        ``"geometric_smc"`` (compare takes the geometric law's gains from it).
+    name : str, optional
+        The label (default: the spec's name).
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    SpecError
+        An invalid spec, or another controller kind.
+    """
     from ..spec import Spec
 
     label = name or (spec.name if isinstance(spec, Spec) else "scenario" if isinstance(spec, dict) else None)
@@ -158,9 +228,28 @@ GAIN_RULES = ("rate", "peak")
 
 
 def make_controllers(sc: Scenario, names=None, gain_rule: str = "rate") -> dict:
-    """name -> law, with the baselines' gains from the matching rule (geosmc.baselines.gains): "rate" (default, the
-    same local decay rates) or "peak" (the same peak torque on this scenario, geosmc.baselines.gains.PEAK_RULE).
-    The baselines are geosmc.baselines.CONTROLLERS[sc.kind], built on sc.system (the controllers' model)."""
+    """The laws of a comparison, the baselines' gains from the matching rule (geosmc.baselines.gains).
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario (the baselines are built on ``sc.system``, the controllers' model).
+    names : sequence of str, optional
+        Which controllers (default: all of the system's, its kit's ``baselines``).
+    gain_rule : {"rate", "peak"}
+        "rate": the same local decay rates; "peak": the same peak torque on this scenario
+        (geosmc.baselines.gains.PEAK_RULE).
+
+    Returns
+    -------
+    dict
+        Name -> law.
+
+    Raises
+    ------
+    ValueError
+        An unknown rule, or a controller not available for the system, or duplicates.
+    """
     if gain_rule not in GAIN_RULES:
         raise ValueError(f"gain_rule: must be one of {', '.join(GAIN_RULES)}, got {gain_rule!r}")
     from ..baselines import gains as rule

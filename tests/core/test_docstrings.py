@@ -21,12 +21,11 @@ from numpydoc.docscrape import NumpyDocString
 
 import geosmc
 
-EXTRA_MODULES = ["geosmc.systems.kit", "geosmc.extras", "geosmc.analysis.iosys"]
-# defined in geosmc/cosim/scenarios.py and geosmc/compare/scenario.py, which are being moved
-PENDING = {"geosmc.cosim.scenarios.spacecraft_cosim", "geosmc.cosim.scenarios.spacecraft_fmu",
-           "geosmc.cosim.scenarios.unicycle_cosim", "geosmc.cosim.scenarios.unicycle_fmu",
-           "geosmc.compare.scenario.Scenario", "geosmc.compare.scenario.build_scenario",
-           "geosmc.compare.scenario.load_spec", "geosmc.compare.scenario.make_controllers"}
+EXTRA_MODULES = ["geosmc.systems.kit", "geosmc.extras", "geosmc.analysis.iosys",
+                 # the paper kits' two runners and their problem objects (the one route from a spec to a run)
+                 "geosmc.systems.spacecraft.fmu", "geosmc.systems.spacecraft.twin",
+                 "geosmc.systems.unicycle.fmu", "geosmc.systems.unicycle.twin"]
+PENDING: set = set()  # callables whose docstrings are waiting for a move (none now)
 
 
 def _modules():

@@ -24,9 +24,23 @@ def _attitude_reference_params(mode, axis, angle, t0, T, amp, freq) -> dict:
 
 
 def spacecraft_connections(controller: str = "SpacecraftSMC", sensor: bool = False) -> list:
-    """The connections of AttitudeReference → ``controller`` ⇄ Spacecraft3RW (any spacecraft controller FMU: they
-    share the plant-facing names R, Omega, phi_dot → tau and the reference inputs R_d, Omega_d, Omega_d_dot). sensor:
-    R and Ω reach the controller through the AttitudeSensor FMU (the wheel rates directly)."""
+    """The connections of AttitudeReference → ``controller`` ⇄ Spacecraft3RW.
+
+    Any spacecraft controller FMU fits: they share the plant-facing names R, Omega, phi_dot → tau and the reference
+    inputs R_d, Omega_d, Omega_d_dot.
+
+    Parameters
+    ----------
+    controller : str
+        The controller FMU's model (instance) name.
+    sensor : bool
+        R and Ω reach the controller through the AttitudeSensor FMU (the wheel rates directly).
+
+    Returns
+    -------
+    list of (str, str)
+        ("Instance.output", "Instance.input") pairs.
+    """
     conns = [(f"AttitudeReference.{v}", f"{controller}.{v}") for v in ("R_d", "Omega_d", "Omega_d_dot")]
     if sensor:
         conns += [("Spacecraft3RW.R", "AttitudeSensor.R"), ("Spacecraft3RW.Omega", "AttitudeSensor.Omega"),
@@ -40,9 +54,22 @@ def spacecraft_connections(controller: str = "SpacecraftSMC", sensor: bool = Fal
 
 def spacecraft_robustness_parameters(environment: dict | None = None, sensor: dict | None = None,
                                      h: float = 0.1) -> dict:
-    """The FMU parameters of the robustness inputs: ``environment`` (keys of ``SpacecraftEnvironment``, the
-    Spacecraft3RW parameters of the same names) and ``sensor`` ({seed, sigma_R rad, sigma_Omega rad/s}, the
-    AttitudeSensor's, one sample per communication step h s); {} when both are off."""
+    """The FMU parameters of the spacecraft's robustness inputs ({} when both are off).
+
+    Parameters
+    ----------
+    environment : dict, optional
+        Keys of ``SpacecraftEnvironment`` (the Spacecraft3RW parameters of the same names; SI units).
+    sensor : dict, optional
+        {seed, sigma_R (rad), sigma_Omega (rad/s)}: the AttitudeSensor's.
+    h : float
+        The communication step (s): the sensor draws one sample per step.
+
+    Returns
+    -------
+    dict
+        {"Instance.variable": value}.
+    """
     P = {f"Spacecraft3RW.{_env_key(k)}": v for k, v in (environment or {}).items()}
     if sensor is not None:
         P.update({"AttitudeSensor.seed": int(sensor.get("seed", 0)), "AttitudeSensor.h": h,
@@ -53,19 +80,47 @@ def spacecraft_robustness_parameters(environment: dict | None = None, sensor: di
 
 def spacecraft_cosim(fmu_dir=None, loop: str = "auto", sensor: bool = False,
                      controller: str = "SpacecraftSMC") -> CoSimulation:
-    """AttitudeReference → SpacecraftSMC ⇄ Spacecraft3RW, not yet loaded: ``open()`` it (or use ``with``) and pass
-    it to ``spacecraft_fmu(sim=...)`` to reuse the loaded FMUs over many runs (loop: see ``CoSimulation``). sensor:
-    the controller reads R and Ω through the AttitudeSensor FMU (seeded measurement noise) instead of directly.
-    controller: another spacecraft controller FMU in SpacecraftSMC's place (``spacecraft_connections``)."""
+    """AttitudeReference → SpacecraftSMC ⇄ Spacecraft3RW, not yet loaded.
+
+    ``open()`` it (or use ``with``) and pass it to ``spacecraft_fmu(sim=...)`` to reuse the loaded FMUs over many runs.
+
+    Parameters
+    ----------
+    fmu_dir : path, optional
+        The folder of the FMUs (default ``geosmc.spec.run.default_fmu_dir()``).
+    loop : {"auto", "native", "python"}
+        The master's step loop (see ``CoSimulation``).
+    sensor : bool
+        The controller reads R and Ω through the AttitudeSensor FMU (seeded measurement noise).
+    controller : str
+        Another spacecraft controller FMU in SpacecraftSMC's place (``spacecraft_connections``).
+
+    Returns
+    -------
+    CoSimulation
+    """
     names = ["AttitudeReference", controller, "Spacecraft3RW"] + (["AttitudeSensor"] if sensor else [])
     return CoSimulation({n: fmu_path(fmu_dir, n) for n in names}, spacecraft_connections(controller, sensor),
                         loop=loop)
 
 
 def spacecraft_parameters(h: float = 1e-2, *, problem: SpacecraftProblem | None = None, **fields) -> dict:
-    """The FMU parameters {'Inst.var': value} of ``spacecraft_fmu`` at communication step h (s): ``problem``
-    (default ``SpacecraftProblem()``) with ``fields`` (any of its fields) on top; the AttitudeSensor's only when
-    ``sensor`` is given."""
+    """The FMU parameters of ``spacecraft_fmu`` at communication step h.
+
+    Parameters
+    ----------
+    h : float
+        The communication step (s).
+    problem : SpacecraftProblem, optional
+        The loop; default ``SpacecraftProblem()``.
+    **fields
+        Fields of :class:`SpacecraftProblem` set on top of ``problem``.
+
+    Returns
+    -------
+    dict
+        {"Instance.variable": value}; the AttitudeSensor's only when ``sensor`` is given.
+    """
     p = problem_of(problem, fields)
     J, Js = _defaults(p.J, p.Js)
     h_int = min(h, 1e-3) if p.h_int is None else p.h_int

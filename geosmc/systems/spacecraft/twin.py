@@ -81,11 +81,28 @@ def spacecraft_python(mode: str | None = None, t_end: float = 20.0, h: float = 1
 
 
 def spacecraft_robustness(plant, model, h: float, environment: dict | None = None, sensor: dict | None = None) -> dict:
-    """``simulate`` keyword arguments (disturbance, plant, measurement) of the spacecraft's robustness inputs, for
-    any law whose model of the plant is ``model`` (``plant`` itself when the law knows it): ``environment`` (the
-    keys of ``SpacecraftEnvironment``, unset = off), ``sensor`` ({seed, sigma_R rad, sigma_Omega rad/s}: the
-    ``AttitudeSensorNoise`` of the AttitudeSensor FMU, one sample per step h s; None = the law reads the plant).
-    What ``spacecraft_fmu`` sets as FMU parameters (``fmu.spacecraft_robustness_parameters``)."""
+    """``simulate`` keyword arguments (disturbance, plant, measurement) of the spacecraft's robustness inputs.
+
+    What ``spacecraft_fmu`` sets as FMU parameters (``fmu.spacecraft_robustness_parameters``), for any law.
+
+    Parameters
+    ----------
+    plant : Spacecraft
+        The true plant.
+    model : Spacecraft
+        The law's model of the plant (``plant`` itself when the law knows it).
+    h : float
+        The communication step (s): the sensor draws one sample per step.
+    environment : dict, optional
+        The keys of ``SpacecraftEnvironment`` (unset = off).
+    sensor : dict, optional
+        {seed, sigma_R (rad), sigma_Omega (rad/s)}: the ``AttitudeSensorNoise`` of the AttitudeSensor FMU (None: the
+        law reads the plant).
+
+    Returns
+    -------
+    dict
+    """
     env = SpacecraftEnvironment(plant, **{_env_key(k): v for k, v in (environment or {}).items()})
     return {"disturbance": env if env.active else None, "plant": None if model is plant else plant,
             "measurement": None if sensor is None else AttitudeSensorNoise(

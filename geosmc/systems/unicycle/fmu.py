@@ -18,11 +18,26 @@ from .problem import UnicycleProblem, problem_of
 
 def unicycle_cosim(fmu_dir=None, loop: str = "auto", sensor: bool = False,
                    controller: str = "UnicycleSMC") -> CoSimulation:
-    """Lemniscate → UnicycleSMC ⇄ Unicycle, not yet loaded: ``open()`` it (or use ``with``) and pass it to
-    ``unicycle_fmu(sim=...)`` to reuse the loaded FMUs over many runs (loop: see ``CoSimulation``). sensor: the
-    controller reads x, y, θ through the PoseSensor FMU (seeded measurement noise) instead of directly (σ̇ is read
-    directly either way). controller: another unicycle controller FMU in UnicycleSMC's place (UnicycleKanayama,
-    UnicycleSamson: the same plant- and reference-facing names)."""
+    """Lemniscate → UnicycleSMC ⇄ Unicycle, not yet loaded.
+
+    ``open()`` it (or use ``with``) and pass it to ``unicycle_fmu(sim=...)`` to reuse the loaded FMUs over many runs.
+
+    Parameters
+    ----------
+    fmu_dir : path, optional
+        The folder of the FMUs (default ``geosmc.spec.run.default_fmu_dir()``).
+    loop : {"auto", "native", "python"}
+        The master's step loop (see ``CoSimulation``).
+    sensor : bool
+        The controller reads x, y, θ through the PoseSensor FMU (seeded measurement noise; σ̇ directly).
+    controller : str
+        Another unicycle controller FMU in UnicycleSMC's place (UnicycleKanayama, UnicycleSamson: the same plant- and
+        reference-facing names).
+
+    Returns
+    -------
+    CoSimulation
+    """
     c = controller
     fmus = {"Lemniscate": fmu_path(fmu_dir, "Lemniscate"), c: fmu_path(fmu_dir, c),
             "Unicycle": fmu_path(fmu_dir, "Unicycle")}
@@ -32,9 +47,23 @@ def unicycle_cosim(fmu_dir=None, loop: str = "auto", sensor: bool = False,
 
 
 def unicycle_connections(controller: str = "UnicycleSMC", sensor: bool = False) -> list:
-    """The connections of Lemniscate → ``controller`` ⇄ Unicycle (any unicycle controller FMU: they share the
-    plant-facing names x, y, theta, sigma_dot → tau and the reference inputs x_d … omega_d_dot). sensor: x, y, θ
-    reach the controller through the PoseSensor FMU (σ̇ directly)."""
+    """The connections of Lemniscate → ``controller`` ⇄ Unicycle.
+
+    Any unicycle controller FMU fits: they share the plant-facing names x, y, theta, sigma_dot → tau and the reference
+    inputs x_d … omega_d_dot.
+
+    Parameters
+    ----------
+    controller : str
+        The controller FMU's model (instance) name.
+    sensor : bool
+        x, y, θ reach the controller through the PoseSensor FMU (σ̇ directly).
+
+    Returns
+    -------
+    list of (str, str)
+        ("Instance.output", "Instance.input") pairs.
+    """
     conns = [(f"Lemniscate.{v}", f"{controller}.{v}")
              for v in ("x_d", "y_d", "theta_d", "nu_d", "omega_d", "nu_d_dot", "omega_d_dot")]
     if sensor:
@@ -48,10 +77,22 @@ def unicycle_connections(controller: str = "UnicycleSMC", sensor: bool = False) 
 
 
 def unicycle_robustness_parameters(tau_max: float = 0.0, sensor: dict | None = None, h: float = 1e-3) -> dict:
-    """The FMU parameters of the unicycle's robustness inputs: ``tau_max`` (N m per wheel, the Unicycle's wheel
-    torque limit; set only when on, its start value 0 = off) and ``sensor`` ({seed, sigma_p m, sigma_theta rad}, the
-    PoseSensor's, one sample per communication step h s); {} when both are off (``twin.unicycle_robustness`` is
-    the Python side)."""
+    """The FMU parameters of the unicycle's robustness inputs ({} when both are off).
+
+    Parameters
+    ----------
+    tau_max : float
+        The Unicycle's wheel torque limit (N m per wheel; set only when on, its start value 0 = off).
+    sensor : dict, optional
+        {seed, sigma_p (m), sigma_theta (rad)}: the PoseSensor's.
+    h : float
+        The communication step (s): the sensor draws one sample per step.
+
+    Returns
+    -------
+    dict
+        {"Instance.variable": value} (``twin.unicycle_robustness`` is the Python side).
+    """
     P = {}
     if tau_max:
         P["Unicycle.tau_max"] = tau_max
@@ -63,9 +104,24 @@ def unicycle_robustness_parameters(tau_max: float = 0.0, sensor: dict | None = N
 
 
 def unicycle_parameters(h: float = 1e-3, gains=None, *, problem: UnicycleProblem | None = None, **fields) -> dict:
-    """The FMU parameters {'Inst.var': value} of ``unicycle_fmu`` at communication step h (s): ``problem``
-    (default ``UnicycleProblem()``) with ``gains`` and ``fields`` (any of its fields) on top; the PoseSensor's only
-    when ``sensor`` is given."""
+    """The FMU parameters of ``unicycle_fmu`` at communication step h.
+
+    Parameters
+    ----------
+    h : float
+        The communication step (s).
+    gains : dict or SlidingModeGains, optional
+        Shorthand for the problem's field ``gains``.
+    problem : UnicycleProblem, optional
+        The loop; default ``UnicycleProblem()``.
+    **fields
+        Fields of :class:`UnicycleProblem` set on top of ``problem``.
+
+    Returns
+    -------
+    dict
+        {"Instance.variable": value}; the PoseSensor's only when ``sensor`` is given.
+    """
     from .schema import CONTROLLERS, FMU_KINEMATIC
 
     if gains is not None:

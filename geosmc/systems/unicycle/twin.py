@@ -80,11 +80,34 @@ def unicycle_python(t_end: float = 20.0, h: float = 1e-3, gains=None, *, problem
 
 
 def unicycle_robustness(plant, model, h: float, tau_max: float = 0.0, sensor: dict | None = None) -> dict:
-    """``simulate`` keyword arguments of the unicycle's robustness inputs, for any law (plant and model are the same
-    Unicycle: the controller's model is the plant's): ``tau_max`` (N m per wheel, 0 = off: the ``actuator``
-    ``wheel_torque_limit``, given only when on — the controller does not know it) and ``sensor`` ({seed, sigma_p m,
-    sigma_theta rad}: the ``PoseSensorNoise`` of the PoseSensor FMU, one sample per step h s; None = the law reads
-    the plant). What ``unicycle_fmu`` sets as FMU parameters (``fmu.unicycle_robustness_parameters``)."""
+    """``simulate`` keyword arguments of the unicycle's robustness inputs, for any law.
+
+    What ``unicycle_fmu`` sets as FMU parameters (``fmu.unicycle_robustness_parameters``).
+
+    Parameters
+    ----------
+    plant : Unicycle
+        The true plant.
+    model : Unicycle
+        The law's model: the plant itself (the unicycle has no model-mismatch input).
+    h : float
+        The communication step (s): the sensor draws one sample per step.
+    tau_max : float
+        Wheel torque limit (N m per wheel, 0 = off): the ``actuator`` ``wheel_torque_limit``, given only when on (the
+        controller does not know it).
+    sensor : dict, optional
+        {seed, sigma_p (m), sigma_theta (rad)}: the ``PoseSensorNoise`` of the PoseSensor FMU (None: the law reads the
+        plant).
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    ValueError
+        ``model`` is not ``plant``, or a negative ``tau_max``.
+    """
     if plant is not model:
         raise ValueError("unicycle: the controller's model is the plant (no model-mismatch input)")
     out = {"measurement": None if sensor is None else PoseSensorNoise(
