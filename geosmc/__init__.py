@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import importlib
 
-__version__ = "0.1.0"
+from ._version import __version__
 
 _EXPORTS = {
     "load_spec": "spec", "simulate_spec": "spec", "Spec": "spec", "SpecError": "spec", "builtin_names": "spec",

@@ -10,7 +10,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import __version__
+from ._version import __version__
 
 EXIT_CHECK_FAILED = 1
 EXIT_USAGE = 2

@@ -28,7 +28,7 @@ import os
 import socket
 import time
 
-from .. import __version__
+from .._version import __version__
 from ..runbudget import duration, per_unit
 from .storage import CampaignFolder
 

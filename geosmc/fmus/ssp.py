@@ -153,7 +153,7 @@ def ssv_text(loop: Loop, role: str | None = None) -> str:
 
 
 def ssd_text(loop: Loop, ssv_name: str) -> str:
-    from .. import __version__
+    from .._version import __version__
 
     L = ['<?xml version="1.0" encoding="UTF-8"?>',
          f'<ssd:SystemStructureDescription xmlns:ssd="{NS_SSD}" xmlns:ssc="{NS_SSC}" xmlns:osp="{NS_OSP}" '
