@@ -175,18 +175,21 @@ def _continuous(spec):
 
 # ----------------------------------------------------------------------------------------------- commands
 def cmd_simulate(args) -> int:
+    from .scenarios.figjobs import FigureWorkers
     from .scenarios.outdir import OutputFolder
     from .scenarios.output import write_scenario
 
-    spec = _load(args.spec, args.set, args)
-    folder = OutputFolder(args.out)  # checked before anything runs
-    try:
-        res, ref = _simulate_spec(spec, args, compare=args.compare)
-        with folder as tmp:
-            write_scenario(res, tmp, spec.name, reference=ref)
-    except BaseException:
-        folder.discard()
-        raise
+    with FigureWorkers() as figures:  # they import matplotlib while the spec is read and run, then draw
+        spec = _load(args.spec, args.set, args)
+        folder = OutputFolder(args.out)  # checked before anything runs
+        try:
+            res, ref = _simulate_spec(spec, args, compare=args.compare)
+            with folder as tmp:
+                write_scenario(res, tmp, spec.name, reference=ref, figures=figures)
+        except BaseException:
+            figures.abort()  # (kills an unfinished worker: nothing is written after the discard)
+            folder.discard()
+            raise
     print(_line(spec.name, res, ref))
     return 0
 

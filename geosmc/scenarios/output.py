@@ -5,8 +5,6 @@ from pathlib import Path
 
 import numpy as np
 
-from . import plots
-
 
 def error_at(res, times=(50.0, 100.0, 200.0), key="pose_error_fro") -> dict:
     out = {}
@@ -30,9 +28,26 @@ def result_order(res):
     return k.result_order(res.meta.get("backend", "")) or None
 
 
-def write_scenario(res, out_dir, name: str, *, reference=None, extra=None) -> dict:
+def write_scenario(res, out_dir, name: str, *, reference=None, extra=None, figures=None) -> dict:
+    """result.csv, summary.json, tracking.png and the system's own figures of a run into folder ``out_dir``;
+    returns the summary. ``figures``: an open ``figjobs.FigureWorkers`` that draws the figures while the files are
+    written (default: drawn here, in line)."""
+    from .figjobs import InLine
+
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    fw = InLine() if figures is None else figures
+    try:
+        return _write(res, out, name, reference, extra, fw)
+    except BaseException:
+        fw.abort()  # no figure may be written into a folder the caller will discard
+        raise
+
+
+def _write(res, out, name, reference, extra, fw) -> dict:
+    fw.submit(draw_tracking, res, out, name, reference)
+    if _kit_of(res) is not None:
+        fw.submit(draw_kit_figures, res, out, name, reference)
     res.to_csv(out / "result.csv", order=result_order(res))
     summary_extra = {"scenario": name, "errors_at": error_at(res)}
     if "spec" in res.meta:  # the fully resolved spec: `geosmc simulate summary.json` repeats the run
@@ -44,13 +59,23 @@ def write_scenario(res, out_dir, name: str, *, reference=None, extra=None) -> di
     if extra:
         summary_extra.update(extra)
     summary = res.write_summary(out / "summary.json", summary_extra)
+    fw.wait()
+    return summary
+
+
+def draw_tracking(res, out, name: str, reference=None) -> None:
+    """tracking.png: the four-panel figure (a job of write_scenario)."""
+    from . import plots
+
     kit = _kit_of(res)
     constrained = kit is not None and kit.constrained  # Thm 4.2's ς̄ (nonholonomic) or Thm 3.3's ς
     sv = r"(c) $\|\bar\varsigma\|$" if constrained else r"(c) $\|\varsigma\|$"
-    plots.four_panel(res, out / "tracking.png", title=name, varsigma_label=sv, reference=reference)
-    if kit is not None:
-        kit.figures(res, out, name, reference)  # the system's own figures
-    return summary
+    plots.four_panel(res, Path(out) / "tracking.png", title=name, varsigma_label=sv, reference=reference)
+
+
+def draw_kit_figures(res, out, name: str, reference=None) -> None:
+    """The system's own figures (a job of write_scenario)."""
+    _kit_of(res).figures(res, Path(out), name, reference)
 
 
 def _kit_of(res):

@@ -59,3 +59,30 @@ def test_readme_describes_every_schema():
         row = next(line for line in section.splitlines() if line.startswith(f"| {k.name} |"))
         for s in k.result_series + tuple(x for v in k.result_series_only.values() for x in v):
             assert f"{s}[" in row or f"`{s}" in row or f" {s}," in row or f" {s}`" in row or f"{s}`" in row, s
+
+
+def test_csv_rows_are_what_csv_writer_writes(tmp_path):
+    """to_csv's joined rows are byte for byte what csv.writer writes for the rows of repr(float) strings (the writer
+    it replaced), for signs, zeros, subnormals, huge and tiny magnitudes, integers, NaN and ±inf."""
+    import numpy as np
+
+    from geosmc.simulate.result import SimulationResult
+
+    rng = np.random.default_rng(3)
+    special = np.array([0.0, -0.0, 1.0, -1.0, 1e-5, 1e16, 123456789012345678.0, 5e-324, -2.5e-310, 1.7976931348623157e308,
+                        np.nan, np.inf, -np.inf, 0.1, 1 / 3, 2.0 ** 52])
+    n = len(special)
+    cols = {"pose_error_fro": special, "xi_e_norm": rng.standard_normal(n) * 10.0 ** rng.integers(-20, 20, n),
+            "varsigma_norm": np.arange(n, dtype=float), "tau_norm": -special[::-1],
+            "tau": rng.standard_normal((n, 2))}
+    res = SimulationResult(t=np.linspace(0.0, 1.5, n), series=cols)
+    res.to_csv(tmp_path / "a.csv")
+    names = ["t", "pose_error_fro", "xi_e_norm", "varsigma_norm", "tau_norm", "tau[1]", "tau[2]"]
+    data = np.column_stack([res.t, cols["pose_error_fro"], cols["xi_e_norm"], cols["varsigma_norm"],
+                            cols["tau_norm"], cols["tau"]])
+    with open(tmp_path / "b.csv", "w", newline="") as fh:
+        wr = csv.writer(fh)
+        wr.writerow(names)
+        for row in data:
+            wr.writerow([repr(float(x)) for x in row])
+    assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "b.csv").read_bytes()
