@@ -406,9 +406,29 @@ def _json_default(o):
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
+def benchmarks(name: str):
+    """Module ``benchmarks.<name>`` of the source checkout this geosmc runs from (the top-level benchmarks/ folder,
+    run by ``make bench``; not part of the installed package): loaded from its path, sys.path unchanged."""
+    import importlib
+    import importlib.util
+
+    if "benchmarks" not in sys.modules:
+        folder = Path(__file__).resolve().parent.parent / "benchmarks"
+        if not (folder / "__init__.py").is_file():
+            raise CLIError(f"geosmc bench runs from a source checkout (its benchmarks/ folder, `make bench`); "
+                           f"{folder} does not exist in this installation")
+        spec = importlib.util.spec_from_file_location("benchmarks", folder / "__init__.py",
+                                                      submodule_search_locations=[str(folder)])
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules["benchmarks"] = mod
+        spec.loader.exec_module(mod)
+    return importlib.import_module(f"benchmarks.{name}")
+
+
 def cmd_bench(args) -> int:
     if args.cli_only:
-        from .scenarios.bench import cli_ratios, format_cli_ratios
+        b = benchmarks("bench")
+        cli_ratios, format_cli_ratios = b.cli_ratios, b.format_cli_ratios
 
         out = Path(args.out)
         try:
@@ -422,7 +442,8 @@ def cmd_bench(args) -> int:
         print(format_cli_ratios(report))
         return 0
     if args.campaign_only:
-        from .campaign.bench import campaign_bench, format_campaign_bench
+        b = benchmarks("campaign_bench")
+        campaign_bench, format_campaign_bench = b.campaign_bench, b.format_campaign_bench
 
         out = Path(args.out)
         try:
@@ -435,9 +456,7 @@ def cmd_bench(args) -> int:
         (out / "campaign_bench.json").write_text(json.dumps(report, indent=2))
         print(format_campaign_bench(report))
         return 0
-    from .scenarios.bench import run_bench
-
-    run_bench(args.out, t_end=args.t_end, fmu_dir=str(_fmu_dir(args)), repeat=args.repeat, quick=args.quick)
+    benchmarks("bench").run_bench(args.out, t_end=args.t_end, fmu_dir=str(_fmu_dir(args)), repeat=args.repeat, quick=args.quick)
     return 0
 
 
@@ -702,7 +721,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     b = sub.add_parser("bench", formatter_class=fmt,
                        help="per-step, setup, whole-process and throughput figures of the unicycle loop, as ratios "
-                            "to a compiled-limit C baseline measured in the same run")
+                            "to a compiled-limit C baseline measured in the same run (`make bench`; the code is the "
+                            "source checkout's benchmarks/ folder)")
     b.add_argument("--out", default="out/bench", metavar="DIR", help="output folder (bench.json)")
     b.add_argument("--t-end", type=float, default=200.0, metavar="S",
                    help="horizon of the baseline and master runs, s (the Python loop runs ≤ 20 s, the Python "

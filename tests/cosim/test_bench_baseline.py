@@ -7,7 +7,9 @@ import pytest
 from importers import require
 
 from geosmc.cosim.scenarios import unicycle_cosim, unicycle_parameters
-from geosmc.scenarios import bench
+from geosmc.cli import benchmarks
+
+bench = benchmarks("bench")
 
 
 @pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")

@@ -45,7 +45,7 @@ def _median(xs):
 # ------------------------------------------------------------------------------------------ the C baseline
 def build_limit(build_dir: Path) -> Path:
     """Compile the baseline program into build_dir (raises RuntimeError with the compiler's message)."""
-    from ..cosim.native import compiler
+    from geosmc.cosim.native import compiler
 
     exe = Path(build_dir) / "unicycle_limit"
     cmd = compiler() + ["-std=c99", "-O2", "-ffp-contract=off", "-Wall", "-Wextra", "-o", str(exe),
@@ -128,9 +128,9 @@ def ecospy_per_step(fmu_dir, tmp: Path, t_end: float, h: float):
         return note
     from ecospy import EcosSimulation
 
-    from ..fmus.interop import read_loop
-    from ..fmus.ssp import write_ssp
-    from ..spec import load_spec
+    from geosmc.fmus.interop import read_loop
+    from geosmc.fmus.ssp import write_ssp
+    from geosmc.spec import load_spec
 
     ssp = write_ssp(load_spec("unicycle"), fmu_dir, tmp / "unicycle.ssp")
     sim = EcosSimulation(ssp_path=str(ssp), step_size=h)
@@ -174,12 +174,12 @@ def run_bench(out_dir, t_end: float = 200.0, h: float = 1e-3, fmu_dir: str | Non
               quick: bool = False, campaign: bool = True) -> dict:
     """Measure and print; returns the report written to <out_dir>/bench.json. quick: shorter horizons and fewer
     repetitions (for a smoke test, figures noisier). campaign: also the Dask campaign figures
-    (geosmc.campaign.bench, under ``campaign`` in bench.json)."""
-    from ..cosim.scenarios import unicycle_cosim, unicycle_fmu, unicycle_parameters
-    from .twins import unicycle_python
+    (benchmarks.campaign_bench, under ``campaign`` in bench.json)."""
+    from geosmc.cosim.scenarios import unicycle_cosim, unicycle_fmu, unicycle_parameters
+    from geosmc.scenarios.twins import unicycle_python
 
     if fmu_dir is None:
-        from ..spec.run import default_fmu_dir
+        from geosmc.spec.run import default_fmu_dir
 
         fmu_dir = default_fmu_dir()
     fmu_dir = str(fmu_dir)
@@ -363,7 +363,7 @@ def run_bench(out_dir, t_end: float = 200.0, h: float = 1e-3, fmu_dir: str | Non
         "report_under_10s_wall": None if quick else report["report_s"]["report_wall"] < 10.0}
     report["cli"] = cli_ratios(fmu_dir, repeat=2 if quick else 3)
     if campaign:
-        from ..campaign.bench import campaign_bench, format_campaign_bench
+        from .campaign_bench import campaign_bench, format_campaign_bench
 
         report["campaign"] = campaign_bench(fmu_dir, quick=quick)
     (out / "bench.json").write_text(json.dumps(report, indent=2))

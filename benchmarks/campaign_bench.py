@@ -27,7 +27,7 @@ def _cluster(n):
     measured)."""
     from distributed import Client
 
-    from .engine import local_cluster
+    from geosmc.campaign.engine import local_cluster
 
     c = local_cluster(n)
     return Client(c), c
@@ -50,7 +50,7 @@ def _thread_faults() -> int:
 
 def _warm(client, spec, fmu_dir, n_workers, tmp):
     """One single-run task per worker (FMUs loaded, modules imported) before anything is timed."""
-    from .engine import run_campaign
+    from geosmc.campaign.engine import run_campaign
 
     run_campaign(spec, 2 * n_workers, os.path.join(tmp, f"warm{n_workers}-{spec.name}"), seed=99, batch_size=1,
                  fmu_dir=fmu_dir, progress=False, client=client, log=None)
@@ -69,8 +69,8 @@ def _plain_server(conn, fmu_dir: str) -> None:
     """The plain loop's process: runs ``run_batch`` on request, timed with the clocks of a worker's task
     (engine._task): wall, this thread's CPU and page faults. FMUs loaded (2 untimed runs) before a spec's first
     timed loop."""
-    from .malloc import tune_malloc
-    from .running import run_batch
+    from geosmc.campaign.malloc import tune_malloc
+    from geosmc.campaign.running import run_batch
 
     tune_malloc()  # the workers' malloc settings (engine._task does the same)
     warm = set()
@@ -157,8 +157,8 @@ def campaign_bench(fmu_dir, quick: bool = False, rounds: int | None = None) -> d
     second round pair (plain, 1, 2 then 2, 1, plain), so that a drift favours neither side. The ratios are taken
     within a round, between measurements seconds apart on the same CPU, and reported as their median and [min,
     max] (a distribution-free confidence interval for the median: :func:`median_confidence`)."""
-    from ..spec import load_spec
-    from .engine import default_batch_size, run_campaign
+    from geosmc.spec import load_spec
+    from geosmc.campaign.engine import default_batch_size, run_campaign
 
     rounds = rounds or (1 if quick else ROUNDS)
     tmp = tempfile.mkdtemp(prefix="geosmc-campaign-bench-")
