@@ -27,31 +27,53 @@ def _positive(t, y):
     return np.asarray(t)[keep], y[keep]
 
 
-def plots(runs: dict, kind: str, robust_runs: dict | None = None) -> str:
+# one line style per controller, and widths that decrease in drawing order: a curve drawn over an identical one
+# (geometric_smc and mrp_pd coincide on the slew) leaves the wider one visible on both sides
+CONTROLLER_STYLES = ("-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 2)))
+
+
+def figure(runs: dict, kind: str, robust_runs: dict | None = None, tau_max: float = 0.0):
+    """The overlaid time histories (matplotlib Figure): one colour, line style and width per controller; the robust
+    case's curves in the same style, lighter; ‖τ‖ with τ_max dashed when an actuator limit is set; wheel speeds in
+    rad/s."""
     from matplotlib.figure import Figure  # the object API: the user's matplotlib backend is left alone
+
+    from ..scenarios.plots import LEGEND_PT, WHEEL_UNIT, draw_tau_max, log_axis
 
     fig = Figure(figsize=(11, 7))
     axs = fig.subplots(2, 2)
-    curves = [(n, r, "-", n) for n in runs for r in (runs[n],)]
-    curves += [(n, r, "--", f"{n} (robust)") for n, r in (robust_runs or {}).items()]
-    colours = {n: f"C{i}" for i, n in enumerate(dict.fromkeys([c[0] for c in curves]))}
-    for n, r, style, label in curves:
+    names = list(dict.fromkeys(list(runs) + list(robust_runs or {})))
+    n = max(len(names), 1)
+    look = {c: {"color": f"C{i}", "linestyle": CONTROLLER_STYLES[i % len(CONTROLLER_STYLES)],
+                "linewidth": 2.6 - 1.6 * i / max(n - 1, 1)} for i, c in enumerate(names)}
+    curves = [(c, runs[c], {}, c) for c in runs]
+    curves += [(c, r, {"alpha": 0.5}, f"{c} (robust)") for c, r in (robust_runs or {}).items()]
+    for c, r, extra, label in curves:
         res = r["result"]
         t = res.t
-        kw = {"label": label, "color": colours[n], "linestyle": style}
+        kw = dict(look[c], label=label, **extra)
         axs[0, 0].semilogy(*_positive(t, res["pose_error_fro"]), **kw)
         axs[0, 1].semilogy(*_positive(t, res["xi_e_norm"]), **kw)
         axs[1, 0].semilogy(*_positive(t, res["tau_norm"]), **kw)
         wheel = res[_kit.get(kind).shape_rate_series]
         axs[1, 1].plot(t, np.max(np.abs(wheel), axis=1), **kw)
-    for ax, title in zip(axs.flat, ("‖I − g_e‖_F", "‖ξ_e‖ (1/s, m/s)", "‖τ‖ commanded (N m)",
-                                    "max |wheel speed| (rad/s)")):
+    draw_tau_max(axs[1, 0], tau_max, log=True)
+    for ax, title in zip(axs.flat, ("Frobenius ‖I − gₑ‖ (–)", "‖ξₑ‖ (1/s, m/s)", "‖τ‖ commanded (N m)",
+                                    "max |wheel speed|")):
         ax.set_title(title)
         ax.set_xlabel("t (s)")
+        if ax.get_yscale() == "log":
+            log_axis(ax)
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=LEGEND_PT)
+    axs[1, 1].set_ylabel(f"max |wheel speed| ({WHEEL_UNIT})")
     fig.tight_layout()
-    return _png(fig)
+    return fig
+
+
+def plots(runs: dict, kind: str, robust_runs: dict | None = None, tau_max: float = 0.0) -> str:
+    """``figure`` as a base64 PNG."""
+    return _png(figure(runs, kind, robust_runs, tau_max))
 
 
 ROBUSTNESS_UNITS = {"tau_dist": "N m", "tau_dist_amp": "N m", "tau_dist_freq": "rad/s", "orbit_rate": "rad/s",
@@ -113,7 +135,8 @@ actuator limits τ_max = {sc.tau_max:g} N m, wheel speed limit = {sc.phi_dot_max
 <h2>Cases</h2>{robustness_html(out.get("robustness", {}))}
 <h2>Metrics</h2><table><tr>{head}</tr>{body}</table>
 <pre>{html.escape(METRICS)}</pre>
-<h2>Overlaid time histories</h2><img src="data:image/png;base64,{plots(runs, sc.kind, out.get("robust_runs"))}">
+<h2>Overlaid time histories</h2><img src="data:image/png;base64,{plots(runs, sc.kind, out.get("robust_runs"),
+                                                                 sc.tau_max)}">
 <h2>Linearized closed-loop poles (1/s)</h2><p>{html.escape(lin_note)}, no actuator limits.</p>
 <table><tr><th>controller</th><th>case</th><th>poles</th></tr>{poles}</table>
 <h2>Gains</h2><table><tr><th>controller</th><th>case</th><th>gains</th></tr>{gains}</table>

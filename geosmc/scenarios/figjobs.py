@@ -35,9 +35,11 @@ def _default_workers() -> int:
 
 
 def _send(fd: int, obj) -> None:
-    data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
-    data = struct.pack("<Q", len(data)) + data
-    view = memoryview(data)
+    _write_all(fd, pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL))
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    view = memoryview(struct.pack("<Q", len(data)) + data)
     while view:
         view = view[os.write(fd, view):]
 
@@ -64,10 +66,12 @@ def _worker(jobs: int, results: int) -> None:
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    from matplotlib.backends import backend_agg  # noqa: F401
+    from . import plots  # (matplotlib.figure)
 
-    from . import plots  # noqa: F401  (matplotlib.figure)
-
+    try:
+        plots.warm_up()  # the first drawing's one-time costs (fonts, the mathtext parser) while the run goes on
+    except Exception:  # not fatal: the real figures pay them again and report their own errors
+        pass
     while True:
         try:
             fn, args, kw = _recv(jobs)
@@ -93,6 +97,8 @@ class FigureWorkers:
         self.workers = _default_workers() if workers is None else int(workers)
         self._procs: list = []  # [pid, jobs write end, results read end, jobs pending, jobs submitted]
         self._next = 0
+        self._sender = None  # the thread that writes the jobs into the workers' pipes (started at the first job)
+        self._queue = None
 
     def __enter__(self):
         for _ in range(self.workers):
@@ -128,9 +134,30 @@ class FigureWorkers:
             return
         p = self._procs[self._next % len(self._procs)]
         self._next += 1
-        _send(p[1], (fn, args, kw))
+        # pickled here, written by a thread: a job larger than the pipe's buffer must not hold the caller until
+        # the worker has finished its previous job
+        data = pickle.dumps((fn, args, kw), protocol=pickle.HIGHEST_PROTOCOL)
+        if self._sender is None:
+            import queue
+            import threading
+
+            self._queue = queue.Queue()
+            self._sender = threading.Thread(target=self._send_loop, name="geosmc-figure-jobs", daemon=True)
+            self._sender.start()
+        self._queue.put((p[1], data))
         p[3] += 1
         p[4] += 1
+
+    def _send_loop(self) -> None:
+        while True:
+            item = self._queue.get()
+            if item is None:
+                return
+            fd, data = item
+            try:
+                _write_all(fd, data)
+            except OSError:  # the worker is gone (killed by abort): wait() reports it
+                pass
 
     def wait(self) -> None:
         """Block until every submitted job has finished; raise the first job's exception."""
@@ -154,13 +181,18 @@ class FigureWorkers:
         import signal
 
         procs, self._procs = self._procs, []
-        for pid, w, r, pending, submitted in procs:
-            os.close(w)
-            if pending or not submitted:
-                try:
-                    os.kill(pid, signal.SIGKILL)
-                except ProcessLookupError:
-                    pass
+        kill = [pid for pid, w, r, pending, submitted in procs if pending or not submitted]
+        for pid in kill:  # first: a sender blocked on a full pipe of a killed worker gets EPIPE and goes on
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        if self._sender is not None:
+            self._queue.put(None)
+            self._sender.join()
+            self._sender = None
+        for pid, w, r, *_ in procs:
+            os.close(w)  # a finished worker's job stream ends: it exits
         for pid, w, r, *_ in procs:
             try:
                 os.waitpid(pid, 0)

@@ -69,7 +69,7 @@ def draw_tracking(res, out, name: str, reference=None) -> None:
 
     kit = _kit_of(res)
     constrained = kit is not None and kit.constrained  # Thm 4.2's ς̄ (nonholonomic) or Thm 3.3's ς
-    sv = r"(c) $\|\bar\varsigma\|$" if constrained else r"(c) $\|\varsigma\|$"
+    sv = "(c) ‖ς̄‖" if constrained else "(c) ‖ς‖"
     plots.four_panel(res, Path(out) / "tracking.png", title=name, varsigma_label=sv, reference=reference)
 
 

@@ -6,14 +6,58 @@ matplotlib backend.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.ticker import NullLocator
+from matplotlib.ticker import FuncFormatter, NullLocator
 
-PANELS = [("pose_error_fro", r"(a) $\|I - g_e\|_F$ (–)"), ("xi_e_norm", r"(b) $\|\xi_e\|$"),
-          ("varsigma_norm", r"(c) $\|\varsigma\|$ (rad/s)"), ("tau_norm", r"(d) $\|\tau\|$ (N m)")]
-XI_UNITS = {True: " (rad/s)", False: " (m/s and rad/s: ξ_e = (v_x, v_y, ω))"}  # spacecraft / unicycle
-STYLES = {"fmu": dict(lw=1.0, color="C0"), "python": dict(lw=1.0, ls="--", color="C1")}
+# plain Unicode labels (no mathtext: its parser and layout were a sixth of a figure's drawing time)
+PANELS = [("pose_error_fro", "(a) Frobenius ‖I − gₑ‖ (–)"), ("xi_e_norm", "(b) ‖ξₑ‖"),
+          ("varsigma_norm", "(c) ‖ς‖ (rad/s)"), ("tau_norm", "(d) ‖τ‖ (N m)")]
+XI_UNITS = {True: " (rad/s)", False: " (m/s and rad/s: ξₑ = (v_x, v_y, ω))"}  # spacecraft / unicycle
+# the FMU run and its Python twin: different colour, line style and width (the twin's dashes show the FMU curve
+# underneath where they coincide)
+STYLES = {"fmu": dict(lw=1.6, color="C0"), "python": dict(lw=0.9, ls="--", color="C1")}
+LEGEND_PT = 8  # every legend's font size (pt)
+WHEEL_UNIT = "rad/s"  # wheel speeds, in every figure (simulate's, compare's)
+TAU_MAX_STYLE = dict(color="r", ls="--", lw=0.9)  # the torque limit ±τ_max, where one is set
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def decade_label(x, pos=None) -> str:
+    """Tick label of a log axis: 10ⁿ at the decades (Unicode superscripts), nothing elsewhere."""
+    if not (x > 0 and math.isfinite(x)):
+        return ""
+    e = math.log10(x)
+    n = round(e)
+    return "10" + str(n).translate(_SUPERSCRIPT) if abs(e - n) < 1e-9 else ""
+
+
+def log_axis(ax) -> None:
+    """Decades only, labelled 10ⁿ (no minor ticks: their artists cost a third of a figure; no mathtext)."""
+    ax.yaxis.set_minor_locator(NullLocator())
+    ax.yaxis.set_major_formatter(FuncFormatter(decade_label))
+
+
+def tau_limit(res) -> float:
+    """The run's actuator torque limit τ_max (N m; the spec's plant.tau_max, else the run's meta), 0 when off."""
+    spec = res.meta.get("spec") or {}
+    v = spec.get("plant", {}).get("tau_max", res.meta.get("tau_max", 0.0))
+    try:
+        v = float(v)
+    except (TypeError, ValueError):
+        return 0.0
+    return v if v > 0 and math.isfinite(v) else 0.0
+
+
+def draw_tau_max(ax, tau_max: float, log: bool = False) -> None:
+    """Dashed lines at ±τ_max (at +τ_max only on a log axis, which shows magnitudes), labelled for the legend."""
+    if not tau_max > 0:
+        return
+    for k, s in enumerate((1.0,) if log else (1.0, -1.0)):
+        ax.axhline(s * tau_max, label=f"±τ_max = {tau_max:g} N m" if k == 0 and not log else
+                   (f"τ_max = {tau_max:g} N m (per actuator)" if k == 0 else None), **TAU_MAX_STYLE)
 
 
 def title_of(res, name: str) -> str:
@@ -59,6 +103,24 @@ def envelope(t, y, columns: int = COLUMNS):
     return t[idx], y[idx]
 
 
+def warm_up() -> None:
+    """Draw a small figure with what the scenario figures use (log and linear axes, mathtext, a legend) to an
+    in-memory canvas: the first figure's one-time costs (font files, the mathtext parser, tick machinery) are paid
+    here — by a figure worker (geosmc.scenarios.figjobs) while the run is still going."""
+    import io
+
+    fig = Figure(figsize=(2, 1.5))
+    a, b = fig.subplots(1, 2)
+    a.semilogy([0.0, 1.0], [1e-3, 1.0], label="x")
+    a.set_title("(a) ‖ς̄‖ (rad/s)", fontsize=10)
+    log_axis(a)
+    a.legend(fontsize=LEGEND_PT)
+    b.plot([0.0, 1.0], [0.0, 1.0], ls="--")
+    b.set_xlabel("t (s)")
+    fig.suptitle("warm-up — λ = 1", fontsize=10)
+    fig.savefig(io.BytesIO(), format="png", dpi=20)
+
+
 def _positive(t, y):
     """The samples a log axis can show (exact zeros are dropped, not clamped to a floor), decimated (envelope)."""
     y = np.asarray(y, float)
@@ -67,6 +129,8 @@ def _positive(t, y):
 
 
 def four_panel(res, path, title: str = "", varsigma_label: str | None = None, reference=None):
+    """The paper's four panels (log scale) of a run and, when given, its reference run; panel (d) with τ_max
+    dashed where the run has one. Returns the Figure (saved to ``path`` when it is not None)."""
     fig = Figure(figsize=(10, 6.5))
     axes = fig.subplots(2, 2, sharex=True)
     runs = [res] + ([reference] if reference is not None else [])
@@ -78,16 +142,20 @@ def four_panel(res, path, title: str = "", varsigma_label: str | None = None, re
         for r in runs:
             b = r.meta.get("backend", "")
             ax.semilogy(*_positive(r.t, r[key]), label=b, **STYLES.get(b, dict(lw=0.9)))
-        if reference is not None:
-            ax.legend(fontsize=8)
+        if key == "tau_norm":
+            draw_tau_max(ax, tau_limit(res), log=True)
+        if reference is not None or (key == "tau_norm" and tau_limit(res)):
+            ax.legend(fontsize=LEGEND_PT)
         ax.set_title(label, fontsize=10, y=1.0)  # a fixed position: no tight-bbox search per title
-        ax.yaxis.set_minor_locator(NullLocator())  # decades only: the minor ticks' artists cost a third of a figure
+        log_axis(ax)
         ax.grid(True, which="major", alpha=0.3)
     for ax in axes[1]:
         ax.set_xlabel("t (s)")
     fig.suptitle(title_of(res, title))
     fig.subplots_adjust(**MARGINS)
-    fig.savefig(path, dpi=110)
+    if path is not None:
+        fig.savefig(path, dpi=110)
+    return fig
 
 
 def xy_path(res, path, title: str = "", reference=None):
@@ -104,10 +172,12 @@ def xy_path(res, path, title: str = "", reference=None):
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=LEGEND_PT)
     fig.suptitle(title_of(res, title), fontsize=10)
     fig.subplots_adjust(left=0.13, right=0.97, bottom=0.10, top=0.90)
-    fig.savefig(path, dpi=110)
+    if path is not None:
+        fig.savefig(path, dpi=110)
+    return fig
 
 
 def _path(x, y, points: int = 4 * COLUMNS):
@@ -135,28 +205,38 @@ def attitude_error_axes(res, path, title: str = ""):
     for i, lab in enumerate(("x", "y", "z")):
         ax.semilogy(*_positive(res.t, np.abs(err[:, i])), lw=1.0, label=f"body {lab}")
     ax.set_xlabel("t (s)")
-    ax.set_ylabel(r"$|\log(R_d^T R)_i|$ (rad)")
+    ax.set_ylabel("|log(R_dᵀR)ᵢ| (rad)")
+    log_axis(ax)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=LEGEND_PT)
     fig.suptitle(title_of(res, title), fontsize=10)
     fig.subplots_adjust(left=0.11, right=0.98, bottom=0.14, top=0.88)
-    fig.savefig(path, dpi=110)
+    if path is not None:
+        fig.savefig(path, dpi=110)
+    return fig
+
+
+WHEEL_STYLES = ("-", "--", "-.", ":")  # one line style per wheel: overlapping speeds stay distinguishable
 
 
 def wheel_speeds(res, path, limit: float | None = None, title: str = ""):
+    """Wheel speeds φ̇ᵢ (rad/s) with the speed limit ±limit (rad/s, dotted) where set. Returns the Figure."""
     fig = Figure(figsize=(8, 3.5))
     ax = fig.subplots()
     w = np.asarray(res["phi_dot"])
     for i in range(w.shape[1]):
-        ax.plot(*envelope(res.t, w[:, i] * 60 / (2 * np.pi)), lw=0.9, label=rf"$\dot\phi_{i + 1}$")
+        ax.plot(*envelope(res.t, w[:, i]), lw=0.9, ls=WHEEL_STYLES[i % len(WHEEL_STYLES)],
+                label=f"φ̇{str(i + 1).translate(str.maketrans('0123456789', '₀₁₂₃₄₅₆₇₈₉'))}")
     if limit:
-        for s in (-1, 1):
-            ax.axhline(s * limit * 60 / (2 * np.pi), color="r", ls=":", lw=0.8)
+        for k, s in enumerate((-1, 1)):
+            ax.axhline(s * limit, color="r", ls=":", lw=0.8, label=f"±{limit:g} {WHEEL_UNIT} (limit)" if k else None)
     ax.set_xlabel("t (s)")
-    ax.set_ylabel("wheel speed (rpm)")
-    ax.legend(fontsize=8)
+    ax.set_ylabel(f"wheel speed φ̇ ({WHEEL_UNIT})")
+    ax.legend(fontsize=LEGEND_PT)
     ax.grid(alpha=0.3)
     if title:
         fig.suptitle(title_of(res, title), fontsize=10)
     fig.subplots_adjust(left=0.11, right=0.98, bottom=0.15, top=0.87)
-    fig.savefig(path, dpi=110)
+    if path is not None:
+        fig.savefig(path, dpi=110)
+    return fig
