@@ -57,7 +57,7 @@ def plot_pole_maps(sc_cases) -> str:
         ax.set_ylabel("Im λ (1/s)")
         ax.grid(alpha=0.3)
         ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(4))
-    axes.flat[0].legend(fontsize=7)
+    axes.flat[0].legend(fontsize=8)
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
     fig.suptitle("Spacecraft: closed-loop poles at the identity and the Lyapunov bounds (all poles must lie left of "
@@ -65,10 +65,39 @@ def plot_pole_maps(sc_cases) -> str:
     return _png(fig)
 
 
-def plot_decay(sc_cases) -> str:
+def plot_case_poles(cases) -> str:
+    """Per case, its closed-loop poles at the identity and, where the case has them, −bound (state) and −local bound:
+    every pole must lie left of the red line. For any system's spec case (the keys a case has decide the lines)."""
+    cols = min(3, len(cases))
+    rows = int(math.ceil(len(cases) / cols))
+    fig = Figure(figsize=(5 * cols, 3.4 * rows + 0.6))
+    axes = fig.subplots(rows, cols, squeeze=False)
+    fig.subplots_adjust(left=0.09 if cols == 1 else 0.07, right=0.99, bottom=0.12 if rows == 1 else 0.07,
+                        top=0.85 if rows == 1 else 0.92, hspace=0.45, wspace=0.25)
+    for ax, c in zip(axes.flat, cases):
+        P = np.array(c["poles"], float).reshape(-1, 2)
+        ax.plot(P[:, 0], P[:, 1], "x", ms=9, mew=2, label="poles (linearization)")
+        for key, style, label in (("bound_state_rate", dict(color="r", ls="-"), "−bound (state)"),
+                                  ("local_state_rate", dict(color="g", ls="--"), "−local bound min{λ, k_s}")):
+            if c.get(key) is not None:
+                ax.axvline(-c[key], label=label, **style)
+        ax.axvline(0, color="k", lw=0.5)
+        ax.set_title(f"{c.get('label', '')} → {c.get('verdict', '—')}", fontsize=9)
+        ax.set_xlabel("Re λ (1/s)")
+        ax.set_ylabel("Im λ (1/s)")
+        ax.grid(alpha=0.3)
+        ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(4))
+        ax.legend(fontsize=8)
+    for ax in list(axes.flat)[len(cases):]:
+        ax.axis("off")
+    fig.suptitle("Closed-loop poles at the identity and the Lyapunov bounds", fontsize=10)
+    return _png(fig)
+
+
+def plot_decay(sc_cases, title: str | None = None) -> str:
     """Per case, W(t)/W(0) and ‖x(t)‖/‖x(0)‖ (x = log R_e^∨, rad) with their Lyapunov envelopes, on one axes."""
     cs = [c for c in sc_cases if "_sim" in c]
-    cols = 3
+    cols = min(3, len(cs))
     rows = int(math.ceil(len(cs) / cols))
     fig = Figure(figsize=(15, 3.3 * rows + 0.6))
     axes = fig.subplots(rows, cols, squeeze=False)
@@ -91,11 +120,11 @@ def plot_decay(sc_cases) -> str:
         _log_ticks(ax)
         ax.set_title(f"{c['label']}, λ={c['gains']['lambda']}, k_s={c['gains']['k_s']} (1/s)\n‖x‖ fitted "
                      f"{c['time_domain']['fitted_rate']:.4g}/s vs eigenvalue {c['measured_rate']:.4g}/s", fontsize=9)
-    axes.flat[0].legend(fontsize=7)
+    axes.flat[0].legend(fontsize=8)
     for ax in list(axes.flat)[len(cs):]:
         ax.axis("off")
-    fig.suptitle(f"Spacecraft time domain near the identity (reduced closed loop, LSODA); {W_LABEL}, x in rad",
-                 fontsize=9)
+    fig.suptitle(f"{title or 'Spacecraft time domain near the identity (reduced closed loop, LSODA)'}; {W_LABEL}, "
+                 "x in rad", fontsize=9)
     return _png(fig)
 
 
@@ -161,7 +190,7 @@ def plot_unicycle_local(case, title: str, show_floor: bool = True) -> str:
         ax.set_xlabel("t (s)")
         ax.set_ylabel(POSE_LABEL)
         ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=8)
     fig.suptitle(title, fontsize=9)
     return _png(fig)
 

@@ -45,12 +45,15 @@ def _inline(s: str) -> str:
     return s
 
 
-def html_page(md: str, imgs: dict) -> str:
+def html_page(md: str, imgs: dict, details: str | None = None, title: str = "geosmc analysis") -> str:
+    """The self-contained page: ``md`` (the summary), the figures (inline PNGs), then ``details`` (markdown)."""
     body = md_to_html(md)
-    figs = "".join(f'<h2>{k.replace("_", " ")}</h2><img src="data:image/png;base64,{v}" alt="{k}"/>'
+    figs = "".join(f'<h2>{H.escape(k.replace("_", " "))}</h2><img src="data:image/png;base64,{v}" alt="{H.escape(k)}"/>'
                    for k, v in imgs.items())
-    return ("<!doctype html><html><head><meta charset='utf-8'><title>geosmc analysis</title><style>"
+    if figs:
+        figs = '<section class="figures">' + figs + "</section>"
+    rest = md_to_html(details) if details else ""
+    return ("<!doctype html><html><head><meta charset='utf-8'><title>" + H.escape(title) + "</title><style>"
             "body{font-family:sans-serif;max-width:1300px;margin:auto;padding:1em}table{border-collapse:collapse;"
             "font-size:12px}td,th{border:1px solid #ccc;padding:3px 6px}.ok{color:#070}.bad{color:#b00}"
-            "img{max-width:100%}</style></head><body>" + body + figs + "</body></html>")
-
+            "img{max-width:100%}</style></head><body>" + body + figs + rest + "</body></html>")

@@ -5,15 +5,16 @@ import math
 
 import numpy as np
 
+from .numfmt import num, poles as fmt_poles
 from .paper_run import PAPER_GAINS as UNICYCLE_GAINS
 
 
 def _f(x, fmt=".4g"):
-    return "—" if x is None else format(x, fmt)
+    return num(x) if fmt == ".4g" else ("—" if x is None else format(x, fmt))
 
 
 def report_markdown(sc_cases, uc, paper_summary, usweep=None) -> str:
-    L = ["# geosmc Lyapunov-rate analysis", ""]
+    L = ["## Details", ""]
     L += ["All rates in 1/s. *measured* = −max Re λ of the linearization at the identity; *certified* = largest α for "
           "which the Lyapunov equation of A + αI has a positive-definite solution (bisection); *bound (state)* = "
           "½ min{λ y_inf, 2k_s} from the proof of Thm 3.3 (W-rate halved, W quadratic near e); *paper (state)* = "
@@ -23,7 +24,7 @@ def report_markdown(sc_cases, uc, paper_summary, usweep=None) -> str:
           "| verdict | sim fit | W ≤ envelope |",
           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in sc_cases:
-        poles = ", ".join(f"{p[0]:.4g}{p[1]:+.3g}i" for p in c["poles"])
+        poles = fmt_poles(c["poles"])
         td = c.get("time_domain", {})
         L.append(f"| {c['label']} | {c['gains']['lambda']} | {c['gains']['k_s']} | {poles} | {_f(c['measured_rate'])} "
                  f"| {_f(c['certified_rate'])} | {_f(c['bound_w_rate'])} | {_f(c['bound_state_rate'])} | "
@@ -44,8 +45,8 @@ def report_markdown(sc_cases, uc, paper_summary, usweep=None) -> str:
           f"- control.linearize max |entry| for eps = {nd['linearize_eps_spread']['eps']}: "
           f"{[f'{v:.3g}' for v in nd['linearize_eps_spread']['max_entry']]}.",
           f"- ξ_u along z = ε(1,1,0)/√2 for ε = 1e-2, 1e-5, 1e-8: {[[round(a, 4) for a in v] for v in nd['xi_u_along_diagonal_eps_1e-2_1e-5_1e-8']]} "
-          f"→ (0, 0, −k_bπ/4 = {-UNICYCLE_GAINS['k_b'] * math.pi / 4:.4f}), not 0.",
-          f"- Property (ii): ξ_u(g⁻¹) + ξ_u(g) at z = (0.3, 0.2, 0.1) = {[round(v, 4) for v in nd['property_ii_defect_xi_u(g^-1)+xi_u(g)']]} ≠ 0.",
+          f"→ (0, 0, −k_bπ/4 = {num(-UNICYCLE_GAINS['k_b'] * math.pi / 4)}), not 0.",
+          f"- Property (ii): ξ_u(g⁻¹) + ξ_u(g) at z = (0.3, 0.2, 0.1) = {[float(num(v)) for v in nd['property_ii_defect_xi_u(g^-1)+xi_u(g)']]} ≠ 0.",
           "", "### Constants of the proof", "",
           f"- γ_G = k₁/8 = {t['gamma']['gamma_claimed']:.4g}: sampled inf V/‖Ad_e − Ad_g⁻¹‖²_F = "
           f"{t['gamma']['inf_ratio_frobenius']:.4g} (k₁-part alone {t['gamma']['inf_ratio_without_beta_term']:.4g}) → "
@@ -89,11 +90,11 @@ def smooth_markdown(c, costs: dict | None = None) -> str:
     torque near the identity, and the cost on the paper's scenario."""
     t = c["theorem_4_2"]
     lg = c["linear_gains"]
-    poles = ", ".join(f"{p[0]:.4g}{p[1]:+.3g}i" for p in c["poles"])
+    poles = fmt_poles(c["poles"])
     tq, tp = c["torque_near_identity"], c["torque_near_identity_paper"]
     L = ["## Unicycle with the smooth kinematic controller (kind `smooth_smc`, not in the paper)", "",
          "ξ_u = (c_ν dV_x, 0, c_ω dV_θ), V = k₁/2‖p‖² + k₂(1 − cos θ) + k₁₂ y sin θ (geosmc/kinematic/se2_smooth.py); "
-         f"gains {c['gains']}; at e ξ_u ≈ (k_x z_x, 0, k_θθ + k_y z_y) with k_x = {lg['k_x']:.4g}, "
+         f"gains {', '.join(f'{k} = {num(v)}' for k, v in c['gains'].items())}; at e ξ_u ≈ (k_x z_x, 0, k_θθ + k_y z_y) with k_x = {lg['k_x']:.4g}, "
          f"k_θ = {lg['k_theta']:.4g}, k_y = {lg['k_y']:.4g} rad/m.", "",
          f"**Verdict: {c['verdict']}.** Measured (min fitted rate, lemniscate) {c['measured_rate']:.4g} 1/s ≥ bound "
          f"{c['bound_state_rate']:.4g} 1/s ({c['bound_kind']}; cond P = {c['bound_cond_P']:.3g}); frozen-time poles "
@@ -102,7 +103,7 @@ def smooth_markdown(c, costs: dict | None = None) -> str:
          f"(rel. difference {c['jacobians']['rel_diff_A']:.1e}); poles ({c['poles_reference']}): {poles} 1/s.",
          f"- Thm 4.2's constants: b₁ = {t['b1_closed_form_at_e']:.4g} (closed form at e, sampled on ‖z‖ = 1e-3: "
          f"{t['by_radius'][-1]['b1_sampled']:.4g}) > 0 now; γ_G = {t['gamma_closed_form_at_e']:.3g} (sampled "
-         f"{t['by_radius'][-1]['gamma_sampled']:.3g}); but y along ker K = {t['y_along_ker_K']} for ε = 0.1, 0.01, 0.001 "
+         f"{t['by_radius'][-1]['gamma_sampled']:.3g}); but y along ker K = {', '.join(num(v) for v in (t['y_along_ker_K'].values() if isinstance(t['y_along_ker_K'], dict) else t['y_along_ker_K']))} for ε = 0.1, 0.01, 0.001 "
          f"→ inf y = 0. {t['note']}",
          f"- ‖τ‖ at distance ε from the sliding set's identity (max over 16 directions), ε = {tq['eps']}: smooth "
          f"{[f'{v:.3g}' for v in tq['tau_max']]} N m (∝ ε); paper {[f'{v:.3g}' for v in tp['tau_max']]} N m (∝ 1/ε).",

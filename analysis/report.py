@@ -23,6 +23,7 @@ from .html import html_page
 from .jsonable import to_jsonable
 from .markdown import checker_markdown, report_markdown, smooth_markdown
 from .paper_run import PAPER_PLANT, paper_scenario
+from .spec_cases import summary_markdown
 from .sweep import spacecraft_gain_sweep, unicycle_gain_sweep
 from .unicycle_smooth import SMOOTH_GAINS, scenario_cost, smooth_kin
 
@@ -141,6 +142,9 @@ def write_report(out_dir, quick: bool = False, unicycle_result=None, progress: b
         "meta": {"quick": quick, "wall_time_s": None, "timing_s": timing,
                  "notes": "W-rates and state-rates are kept apart: state rate = ½ W-rate (W quadratic near e)."},
     }
+    summary = summary_markdown([dict(c, system="spacecraft") for c in sc_cases + [broken]]
+                               + [dict(c, system="unicycle", label=f"unicycle ({c.get('kind')})") for c in (uc, us)],
+                               title="geosmc Lyapunov-rate analysis")
     md = report_markdown(sc_cases, uc, paper_summary, usweep)
     md += "\n" + smooth_markdown(us, costs)
     md += "\n" + checker_markdown(checker)
@@ -151,8 +155,8 @@ def write_report(out_dir, quick: bool = False, unicycle_result=None, progress: b
     report["meta"]["wall_time_s"] = wall
     md += "\n## Timing\n\n" + ", ".join(f"{k} {v:.2f} s" for k, v in timing.items()) + f"; total {wall:.2f} s.\n"
     (out / "report.json").write_text(json.dumps(report, indent=2))
-    (out / "report.md").write_text(md + "\n## Figures\n\nSee index.html.\n")
-    (out / "index.html").write_text(html_page(md, imgs))
+    (out / "report.md").write_text(summary + "\n" + md + "\n## Figures\n\nSee index.html.\n")
+    (out / "index.html").write_text(html_page(summary, imgs, md))
     if progress:
         log(f"[report] written to {out} in {time.perf_counter() - t_wall:.1f} s")
     return report

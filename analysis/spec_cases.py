@@ -44,8 +44,142 @@ def check_cases(cases: list, min_rate: float | None = None) -> list:
     return fails
 
 
+RATE_KEYS = (("measured_rate", "measured"), ("certified_rate", "certified"), ("bound_state_rate", "bound (state)"))
+
+
+def _verdict(c) -> str:
+    return f"**{c.get('verdict', '—')}**" + (f" ({c['reason']})" if c.get("reason") else "")
+
+
+_SYM = {"lambda": "λ"}
+
+
+def summary_markdown(cases: list, title: str = "geosmc analysis: scenario specs") -> str:
+    """The page's opening: one line per case — verdict, and the measured, certified and bound rates (1/s)."""
+    from .numfmt import num
+
+    L = [f"# {title}", "", "| case | system | gains | verdict | measured (1/s) | certified (1/s) | bound, state (1/s) |",
+         "|---|---|---|---|---|---|---|"]
+    for c in cases:
+        kind = c.get("spec", {}).get("system", {}).get("kind") or c.get("system", "—")
+        g = c.get("gains") or {k: v for k, v in c.get("spec", {}).get("controller", {}).items() if k != "kind"}
+        gains = ", ".join(f"{_SYM.get(k, k)} = {num(v)}" for k, v in g.items()
+                          if k in ("lambda", "k_s") and isinstance(v, (int, float)))
+        L.append(f"| {c.get('label', '—')} | {kind} | {gains or '—'} | **{c.get('verdict', '—')}** | "
+                 + " | ".join(num(c.get(k)) for k, _ in RATE_KEYS) + " |")
+    L += ["", "*measured* = −max Re λ of the linearization at the identity (or, where it has none, the fitted decay "
+          "rate of local runs); *certified* = the largest α for which the Lyapunov equation of A + αI has a "
+          "positive-definite solution; *bound* = the theorem's rate (state). The verdict holds when measured ≥ "
+          "bound.", ""]
+    return "\n".join(L)
+
+
+def _scalars(d: dict) -> str:
+    from .numfmt import num
+
+    parts = []
+    for k, v in d.items():
+        if isinstance(v, bool) or v is None:
+            parts.append(f"{k} = {v}")
+        elif isinstance(v, (int, float)):
+            parts.append(f"{k} = {num(v)}")
+        elif isinstance(v, (list, tuple)):
+            flat = [x for x in _flatten(v)]
+            if all(isinstance(x, (int, float)) for x in flat) and len(flat) <= 12:
+                parts.append(f"{k} = [{', '.join(num(x) for x in flat)}]")
+    return ", ".join(parts) or "—"
+
+
+def _flatten(v):
+    for x in v:
+        if isinstance(x, (list, tuple)):
+            yield from _flatten(x)
+        else:
+            yield x
+
+
+def details_markdown(cases: list) -> str:
+    """Per case: gains, plant, poles (a ± bi), damping, every rate and bound, margin, the time-domain check."""
+    from .numfmt import num, poles
+
+    L = ["## Details", ""]
+    for c in cases:
+        spec = c.get("spec", {})
+        L += [f"### {c.get('label', '—')}", ""]
+        L.append(f"- verdict: {_verdict(c)}" + (f"; against the local bound: {c['verdict_local']}"
+                                                  if c.get("verdict_local") else ""))
+        g = c.get("gains") or {k: v for k, v in spec.get("controller", {}).items() if k != "kind"}
+        L.append(f"- controller {spec.get('controller', {}).get('kind', '—')}: {_scalars(g)}")
+        L.append(f"- plant: {_scalars(c.get('params') or spec.get('plant', {}))}")
+        if c.get("poles"):
+            L.append(f"- poles of the linearization at the identity (1/s): {poles(c['poles'])}")
+        d = c.get("damping")
+        if d and d.get("wn"):
+            seen, pairs = set(), []
+            for wn, z in zip(d["wn"], d["zeta"]):
+                key = (num(wn), num(z))
+                if key not in seen:
+                    seen.add(key)
+                    pairs.append(f"ω_n {key[0]} rad/s, ζ {key[1]}")
+            L.append(f"- damping: {'; '.join(pairs)}")
+        rates = [("measured", "measured_rate"), ("certified", "certified_rate"), ("bound, W", "bound_w_rate"),
+                 ("bound, state", "bound_state_rate"), ("paper's bound, state", "paper_state_rate"),
+                 ("local min{λ, k_s}, state", "local_state_rate"), ("margin (measured − bound)", "margin")]
+        got = [f"{name} {num(c[k])}" for name, k in rates if c.get(k) is not None]
+        if got:
+            L.append(f"- rates (1/s): {'; '.join(got)}")
+        if c.get("measured_rate_kind"):
+            L.append(f"- measured rate: {c['measured_rate_kind']}")
+        if c.get("y_inf") is not None:
+            L.append(f"- inf y over the region: {num(c['y_inf'])}")
+        td = c.get("time_domain")
+        if td and td.get("fitted_rate") is not None:
+            L.append(f"- time domain (reduced closed loop near the identity): fitted rate {num(td['fitted_rate'])} 1/s "
+                     f"against the dominant eigenvalue's {num(c.get('measured_rate'))} 1/s")
+        for name, s in (c.get("empirical_rates") or {}).items():
+            L.append(f"- local runs, {name}: {s.get('n_runs', '—')} runs, rate min {num(s.get('rate_min'))}, median "
+                     f"{num(s.get('rate_median'))}, max {num(s.get('rate_max'))} 1/s; max excursion "
+                     f"×{num(s.get('excursion_max'))}")
+        if c.get("reason"):
+            L.append(f"- note: {c['reason']}")
+        L.append("")
+    ff = [c for c in cases if c.get("from_fmus") and "fmu_poles" in c["from_fmus"]]
+    if ff:  # --from-fmus: the exported FMUs' loop (geosmc.analysis.fmu_linear)
+        L += ["## The FMUs' closed loop (--from-fmus)", "",
+              "| case | FMU poles (1/s) | Python poles (1/s) | max relative difference | verdict |", "|---|---|---|---|---|"]
+        for c in ff:
+            f = c["from_fmus"]
+            L.append(f"| {c['label']} | {poles(f['fmu_poles'])} | {poles(f['python_poles'])} | "
+                     f"{f['max_relative_difference']:.2e} | **{'agree' if f['agree'] else 'disagree'}** "
+                     f"(≤ {f['rtol']:g}) |")
+        L.append("")
+    return "\n".join(L)
+
+
+def spec_figures(cases: list) -> dict:
+    """name -> base64 PNG: the poles of every linearized case against its bound, the time-domain decay of the cases
+    that have one, the local runs of the cases measured empirically."""
+    from .figures import plot_case_poles, plot_decay, plot_unicycle_local
+
+    imgs = {}
+    lin = [c for c in cases if c.get("poles")]
+    if lin:
+        imgs["poles"] = plot_case_poles(lin)
+    dec = [c for c in cases if "_sim" in c and c.get("time_domain") and all(
+        c.get(k) is not None for k in ("bound_w_rate", "paper_w_rate", "bound_state_rate", "measured_rate"))]
+    if dec:
+        imgs["decay"] = plot_decay(dec, title="Time domain near the identity (reduced closed loop, LSODA)")
+    for c in cases:
+        if c.get("_runs") and c.get("empirical_rates"):
+            imgs[f"local runs: {c.get('label')}"] = plot_unicycle_local(
+                c, f"{c.get('label')}: local runs near the identity (RK4, h = 1 ms)",
+                show_floor=c.get("kind") != "smooth_smc")
+    return imgs
+
+
 def spec_report(cases: list) -> tuple:
-    """(report.json dict, markdown) for spec cases; the JSON keeps the full report's ``systems`` shape."""
+    """(report.json dict, markdown, figures) for spec cases; the JSON keeps the full report's ``systems`` shape.
+    The markdown is the page's text: the summary, then (after the figures, on the HTML page) the details."""
     from .jsonable import to_jsonable as _clean
 
     from geosmc.systems import kit
@@ -53,25 +187,4 @@ def spec_report(cases: list) -> tuple:
     systems = {k: [] for k in kit.names()}
     for c in cases:
         systems.setdefault(c["spec"]["system"]["kind"], []).append(_clean(c))
-    L = ["# geosmc analysis: scenario specs", "",
-         "| case | system | gains | measured rate (1/s) | bound (1/s) | verdict |", "|---|---|---|---|---|---|"]
-    for c in cases:
-        kind = c["spec"]["system"]["kind"]
-        g = {k: v for k, v in c["spec"]["controller"].items() if k != "kind" and not isinstance(v, list)}
-        bound = c.get("bound_state_rate")
-        rate = c.get("measured_rate")
-        verdict = f"**{c['verdict']}**" + (f" ({c['reason']})" if c.get("reason") else "")
-        L.append(f"| {c['label']} | {kind} | {', '.join(f'{k} = {v:g}' for k, v in g.items())} | "
-                 f"{'—' if rate is None else format(rate, '.6g')} | {'—' if bound is None else format(bound, '.6g')} | "
-                 f"{verdict} |")
-    ff = [c for c in cases if c.get("from_fmus") and "fmu_poles" in c["from_fmus"]]
-    if ff:  # --from-fmus: the exported FMUs' loop (geosmc.analysis.fmu_linear)
-        L += ["", "## The FMUs' closed loop (--from-fmus)", "",
-              "| case | FMU poles (1/s) | Python poles (1/s) | max relative difference | verdict |", "|---|---|---|---|---|"]
-        for c in ff:
-            f = c["from_fmus"]
-            fp = ", ".join(f"{a:.6g}" + (f" ± {abs(b):.4g}i" if b else "") for a, b in f["fmu_poles"] if b >= 0)
-            pp = ", ".join(f"{a:.6g}" + (f" ± {abs(b):.4g}i" if b else "") for a, b in f["python_poles"] if b >= 0)
-            L.append(f"| {c['label']} | {fp} | {pp} | {f['max_relative_difference']:.2e} | "
-                     f"**{'agree' if f['agree'] else 'disagree'}** (≤ {f['rtol']:g}) |")
-    return {"systems": systems}, "\n".join(L) + "\n"
+    return {"systems": systems}, summary_markdown(cases), details_markdown(cases), spec_figures(cases)

@@ -339,13 +339,14 @@ def _spec_report(out: Path, specs, quick: bool, fmu_dir=None) -> list:
                 c["from_fmus"] = fmu_poles_case(k, s, fmu_dir)
             except kit.KitError as exc:
                 c["from_fmus"] = {"reason": str(exc)}
-    report, md = spec_report(cases)
+    report, summary, details, imgs = spec_report(cases)
     report["meta"] = {"quick": quick, "specs": [s.name for s in specs]}
     import json
 
     (out / "report.json").write_text(json.dumps(report, indent=2))
-    (out / "report.md").write_text(md)
-    (out / "index.html").write_text(_html(md, {}))
+    (out / "report.md").write_text(summary + "\n" + details + ("\n## Figures\n\nSee index.html.\n" if imgs else ""))
+    (out / "index.html").write_text(_html(summary, imgs, details, title="geosmc analysis: " + ", ".join(
+        s.name for s in specs)))
     return cases
 
 
