@@ -389,11 +389,16 @@ def cli_ratios(fmu_dir: str, repeat: int = 3, spec: str = "spacecraft_slew", min
     - ``geosmc report SPEC --check --min-rate R`` against ``geosmc simulate SPEC --backend fmu``.
     """
     env = dict(os.environ, MPLBACKEND="Agg", GEOSMC_FMU_DIR=str(fmu_dir))
+    # every process reads compiled bytecode, as in an installed package (the bare imports' numpy, fmpy and matplotlib
+    # always do): with PYTHONDONTWRITEBYTECODE set, geosmc's own modules were compiled from source in every
+    # process (~0.15-0.3 s of each command); one untimed run of each command below writes the caches
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     py, cli = sys.executable, [sys.executable, "-m", "geosmc.cli"]
     pairs = {"help": (cli + ["--help"], [py, "-c", "pass"]),
              "version": (cli + ["--version"], [py, "-c", "pass"])}
     samples: dict = {k: ([], []) for k in ("help", "version", "simulate", "imports", "report", "simulate_spec")}
     run_s = []
+    load0 = _loadavg()
     with tempfile.TemporaryDirectory(prefix="geosmc-bench-cli-") as tmp:
         tmp = Path(tmp)
         sim_cmd = cli + ["simulate", "unicycle", "--backend", "fmu", "--t-end", repr(t_end), "--no-progress",
@@ -401,6 +406,8 @@ def cli_ratios(fmu_dir: str, repeat: int = 3, spec: str = "spacecraft_slew", min
         imp_cmd = [py, "-c", "import numpy, fmpy, matplotlib"]
         rep_cmd = cli + ["report", spec, "--check", "--min-rate", repr(min_rate), "--out", str(tmp / "rep")]
         spec_cmd = cli + ["simulate", spec, "--backend", "fmu", "--no-progress", "--out", str(tmp / "spec")]
+        for cmd in [a for a, _ in pairs.values()] + [sim_cmd, imp_cmd, rep_cmd, spec_cmd]:  # untimed: caches
+            _process_time(cmd, env)
         for _ in range(repeat):
             for _ in range(5):  # 0.1 s processes: more pairs for the same noise
                 for k, (a, b) in pairs.items():
@@ -420,7 +427,9 @@ def cli_ratios(fmu_dir: str, repeat: int = 3, spec: str = "spacecraft_slew", min
                         "imports": 'python -c "import numpy, fmpy, matplotlib"',
                         "report": f"geosmc report {spec} --check --min-rate {min_rate:g} --out DIR",
                         "simulate_spec": f"geosmc simulate {spec} --backend fmu --out DIR"},
-           "repeat": repeat, "targets": CLI_TARGETS}
+           "repeat": repeat, "targets": CLI_TARGETS,
+           "figure_workers": os.environ.get("GEOSMC_FIGURE_WORKERS", "default"),
+           "load_average_1min_start_end": [load0, _loadavg()]}
     for k in ("help", "version"):
         a, b = samples[k]
         out[k] = {"wall_s": med(a, 0), "cpu_s": med(a, 1), "bare_wall_s": med(b, 0), "bare_cpu_s": med(b, 1),
@@ -461,7 +470,9 @@ def format_cli_ratios(c: dict) -> str:
         + f"  [{s['wall_s']:.2f} s / ({s['imports_wall_s']:.2f} + {s['run_wall_s']:.2f}) s]",
         line(f"{cm['report']} / {cm['simulate_spec']}", c["report_check"], t["report_check_over_simulate_max"])
         + f"  [{c['report_check']['wall_s']:.2f} s / {c['report_check']['simulate_wall_s']:.2f} s]",
-        f"    (imports = {cm['imports']}; run = the run's own setup and loop, summary.json wall_time_s)"])
+        f"    (imports = {cm['imports']}; run = the run's own setup and loop, summary.json wall_time_s; bytecode "
+        f"cached, one untimed run of each command first; figure workers: {c.get('figure_workers', '?')}; load "
+        f"average {c.get('load_average_1min_start_end', '?')})"])
 
 
 def format_report(r: dict) -> str:

@@ -29,9 +29,12 @@ def _default_workers() -> int:
         if n < 0:
             raise ValueError(f"{ENV}: must be an integer >= 0, got {env!r}")
         return n
-    if not sys.platform.startswith("linux") or (os.cpu_count() or 1) < 2:
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    if not sys.platform.startswith("linux") or cores < 2:
         return 0
-    return 2
+    # on two cores one worker: a second one importing matplotlib at the same time slows the run itself by more than
+    # drawing the second figure in parallel saves (measured, `make bench`)
+    return 1 if cores == 2 else 2
 
 
 def _send(fd: int, obj) -> None:
