@@ -4,8 +4,8 @@ writes result.csv and summary.json. Importing matplotlib's Figure machinery cost
 200 s unicycle FMU run, and drawing its two figures as much again: done in line, they tripled
 `geosmc simulate unicycle --backend fmu`'s time (measured by ``make bench``: ``cli_ratios``).
 
-Where forking is not available (not Linux, one core, ``GEOSMC_FIGURE_WORKERS=0``) every job runs in line, in the
-calling process, with the same files written. A job's exception is raised again by ``wait()`` in the caller.
+Where forking is not available or not safe (not Linux, one core, other threads running, ``GEOSMC_FIGURE_WORKERS=0``)
+every job runs in line, in the calling process, with the same files written. A job's exception is raised again by ``wait()`` in the caller.
 Workers ignore SIGINT (the command handles Ctrl-C); ``close()`` kills a worker that has not finished (an abort: the
 caller then discards its output folder, and nothing can be written into it afterwards) and reaps it.
 """
@@ -20,6 +20,10 @@ ENV = "GEOSMC_FIGURE_WORKERS"  # number of worker processes; 0: draw in line
 
 
 def _default_workers() -> int:
+    """``$GEOSMC_FIGURE_WORKERS``, else one worker on two cores and two on more; 0 where forking is not available
+    or not safe."""
+    import threading
+
     env = os.environ.get(ENV)
     if env is not None:
         try:
@@ -28,13 +32,16 @@ def _default_workers() -> int:
             n = -1
         if n < 0:
             raise ValueError(f"{ENV}: must be an integer >= 0, got {env!r}")
-        return n
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    if not sys.platform.startswith("linux") or cores < 2:
+    else:
+        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+        # on two cores one worker: a second one importing matplotlib at the same time slows the run itself more
+        # than drawing the second figure in parallel saves
+        n = 0 if cores < 2 else 1 if cores == 2 else 2
+    if not sys.platform.startswith("linux"):
         return 0
-    # on two cores one worker: a second one importing matplotlib at the same time slows the run itself by more than
-    # drawing the second figure in parallel saves (measured, `make bench`)
-    return 1 if cores == 2 else 2
+    if threading.active_count() > 1:  # fork only a single-threaded process: another thread may hold a lock the
+        return 0                      # child would wait for forever (an import lock, a logging handler's)
+    return n
 
 
 def _send(fd: int, obj) -> None:

@@ -73,3 +73,22 @@ def test_worker_figures_are_the_in_line_files(tmp_path, fmu_dir):
     for n in names:
         if n != "summary.json":  # (its meta holds the run's wall time)
             assert (tmp_path / "inline" / n).read_bytes() == (tmp_path / "workers" / n).read_bytes(), n
+
+
+def test_no_fork_while_another_thread_runs(monkeypatch):
+    """A process with other threads draws in line (a forked child could wait forever on a lock one of them held)."""
+    import threading
+
+    monkeypatch.delenv(figjobs.ENV, raising=False)
+    stop = threading.Event()
+    th = threading.Thread(target=stop.wait)
+    th.start()
+    try:
+        with figjobs.FigureWorkers() as fw:
+            assert fw._procs == []
+    finally:
+        stop.set()
+        th.join()
+    monkeypatch.setenv(figjobs.ENV, "1")
+    with figjobs.FigureWorkers() as fw:
+        assert len(fw._procs) == (1 if threading.active_count() == 1 else 0)
