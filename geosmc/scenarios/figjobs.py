@@ -76,11 +76,11 @@ def _worker(jobs: int, results: int) -> None:
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    from . import plots  # (matplotlib.figure)
-
     try:
+        from . import plots  # (matplotlib.figure)
+
         plots.warm_up()  # the first drawing's one-time costs (fonts, the mathtext parser) while the run goes on
-    except Exception:  # not fatal: the real figures pay them again and report their own errors
+    except Exception:  # not fatal here: each job imports and draws again, and reports its own error
         pass
     while True:
         try:

@@ -92,3 +92,16 @@ def test_no_fork_while_another_thread_runs(monkeypatch):
     monkeypatch.setenv(figjobs.ENV, "1")
     with figjobs.FigureWorkers() as fw:
         assert len(fw._procs) == (1 if threading.active_count() == 1 else 0)
+
+
+def _import_missing():
+    import importlib
+
+    importlib.import_module("geosmc_no_such_module_for_the_test")
+
+
+def test_a_jobs_import_error_reaches_the_caller_with_its_message():
+    with figjobs.FigureWorkers(1) as fw:
+        fw.submit(_import_missing)
+        with pytest.raises(ModuleNotFoundError, match="geosmc_no_such_module_for_the_test"):
+            fw.wait()
