@@ -229,7 +229,7 @@ def wheel_speeds(res, path, limit: float | None = None, title: str = ""):
                 label=f"φ̇{str(i + 1).translate(str.maketrans('0123456789', '₀₁₂₃₄₅₆₇₈₉'))}")
     if limit:
         for k, s in enumerate((-1, 1)):
-            ax.axhline(s * limit, color="r", ls=":", lw=0.8, label=f"±{limit:g} {WHEEL_UNIT} (limit)" if k else None)
+            ax.axhline(s * limit, color="r", ls=":", lw=0.8, label=f"±{limit:.4g} {WHEEL_UNIT} (limit)" if k else None)
     ax.set_xlabel("t (s)")
     ax.set_ylabel(f"wheel speed φ̇ ({WHEEL_UNIT})")
     ax.legend(fontsize=LEGEND_PT)
