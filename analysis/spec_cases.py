@@ -19,7 +19,12 @@ def case_from_spec(spec, *, quick: bool = True, progress: bool = False) -> dict:
     if is_baseline(c["kind"]):  # the bounds are the geometric laws' (Thm 3.3 / 4.2), not a baseline's
         raise SpecError(f"controller.kind: the report analyses the geometric laws (geometric_smc, smooth_smc), got "
                         f"{c['kind']!r}; compare a baseline with `geosmc compare`")
-    case = kit.get(spec.kind).analysis_case(spec, quick=quick, progress=progress)
+    k = kit.get(spec.kind)
+    case = k.analysis_case(spec, quick=quick, progress=progress)
+    if case is None:  # the kit leaves it to the default for its kind of system
+        from .generic_linear import default_case
+
+        case = default_case(k, spec)
     case.setdefault("label", spec.name)
     case.setdefault("measured_rate", None)
     case.setdefault("bound_state_rate", None)
@@ -38,9 +43,11 @@ def check_cases(cases: list, min_rate: float | None = None) -> list:
             fails.append(f"{name}: verdict violated (measured rate {c['measured_rate']:.6g} 1/s < bound "
                          f"{c['bound_state_rate']:.6g} 1/s)")
         rate = c.get("measured_rate")
-        if min_rate is not None and (rate is None or not rate >= min_rate):
-            fails.append(f"{name}: measured local rate {rate if rate is None else format(rate, '.6g')} 1/s "
-                         f"< --min-rate {min_rate:g} 1/s")
+        if min_rate is not None and rate is None:
+            fails.append(f"{name}: no measured local rate to hold to --min-rate {min_rate:g} 1/s (verdict "
+                         f"{c.get('verdict')}" + (f": {c['reason']}" if c.get("reason") else "") + ")")
+        elif min_rate is not None and not rate >= min_rate:
+            fails.append(f"{name}: measured local rate {format(rate, '.6g')} 1/s < --min-rate {min_rate:g} 1/s")
     return fails
 
 
