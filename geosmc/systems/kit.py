@@ -437,7 +437,7 @@ def moved(module: str, name: str):
     """The public ``name`` that a kit moved out of shared module ``module`` into its own folder (``SystemKit.moved``):
     what the old module's ``__getattr__`` returns, so that old import paths keep working while the shared module
     names no system. A name no kit moved there is the usual AttributeError."""
-    if not name.startswith("_"):
+    if not name.startswith("_") and not _is_submodule(module, name):
         for k in kits():
             targets = k.moved.get(module, ())
             for target in (targets,) if isinstance(targets, str) else targets:
@@ -446,6 +446,17 @@ def moved(module: str, name: str):
                 if (name in public) if public is not None else hasattr(mod, name):
                     return getattr(mod, name)
     raise AttributeError(f"module {module!r} has no attribute {name!r}")
+
+
+def _is_submodule(module: str, name: str) -> bool:
+    """Whether ``name`` is a submodule of package ``module``: ``from package import submodule`` asks the package's
+    ``__getattr__`` first, and the answer (AttributeError: import the submodule) must not import every kit's moved
+    modules (``from geosmc.scenarios import plots`` imported scipy.integrate through them: 1.1 s)."""
+    import sys
+    from importlib.machinery import PathFinder
+
+    path = getattr(sys.modules.get(module), "__path__", None)
+    return path is not None and PathFinder.find_spec(name, path) is not None
 
 
 def moved_names(module: str) -> list:
