@@ -103,6 +103,15 @@ def envelope(t, y, columns: int = COLUMNS):
     return t[idx], y[idx]
 
 
+DPI = 110
+PNG = {"compress_level": 1}  # zlib level 1: the PNG ~15 % larger, its encoding a fifth of tracking.png's drawing less
+
+
+def save(fig, path) -> None:
+    """The figure as a PNG (lossless) at ``DPI``."""
+    fig.savefig(path, dpi=DPI, pil_kwargs=PNG)
+
+
 def warm_up() -> None:
     """Draw a small figure with what the scenario figures use (log and linear axes, mathtext, a legend) to an
     in-memory canvas: the first figure's one-time costs (font files, the mathtext parser, tick machinery) are paid
@@ -118,7 +127,7 @@ def warm_up() -> None:
     b.plot([0.0, 1.0], [0.0, 1.0], ls="--")
     b.set_xlabel("t (s)")
     fig.suptitle("warm-up — λ = 1", fontsize=10)
-    fig.savefig(io.BytesIO(), format="png", dpi=20)
+    fig.savefig(io.BytesIO(), format="png", dpi=20, pil_kwargs=PNG)
 
 
 def _positive(t, y):
@@ -154,7 +163,7 @@ def four_panel(res, path, title: str = "", varsigma_label: str | None = None, re
     fig.suptitle(title_of(res, title))
     fig.subplots_adjust(**MARGINS)
     if path is not None:
-        fig.savefig(path, dpi=110)
+        save(fig, path)
     return fig
 
 
@@ -176,7 +185,7 @@ def xy_path(res, path, title: str = "", reference=None):
     fig.suptitle(title_of(res, title), fontsize=10)
     fig.subplots_adjust(left=0.13, right=0.97, bottom=0.10, top=0.90)
     if path is not None:
-        fig.savefig(path, dpi=110)
+        save(fig, path)
     return fig
 
 
@@ -212,7 +221,7 @@ def attitude_error_axes(res, path, title: str = ""):
     fig.suptitle(title_of(res, title), fontsize=10)
     fig.subplots_adjust(left=0.11, right=0.98, bottom=0.14, top=0.88)
     if path is not None:
-        fig.savefig(path, dpi=110)
+        save(fig, path)
     return fig
 
 
@@ -238,5 +247,5 @@ def wheel_speeds(res, path, limit: float | None = None, title: str = ""):
         fig.suptitle(title_of(res, title), fontsize=10)
     fig.subplots_adjust(left=0.11, right=0.98, bottom=0.15, top=0.87)
     if path is not None:
-        fig.savefig(path, dpi=110)
+        save(fig, path)
     return fig
