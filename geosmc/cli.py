@@ -175,18 +175,21 @@ def _continuous(spec):
 
 # ----------------------------------------------------------------------------------------------- commands
 def cmd_simulate(args) -> int:
+    from .scenarios.figjobs import FigureWorkers
     from .scenarios.outdir import OutputFolder
     from .scenarios.output import write_scenario
 
-    spec = _load(args.spec, args.set, args)
-    folder = OutputFolder(args.out)  # checked before anything runs
-    try:
-        res, ref = _simulate_spec(spec, args, compare=args.compare)
-        with folder as tmp:
-            write_scenario(res, tmp, spec.name, reference=ref)
-    except BaseException:
-        folder.discard()
-        raise
+    with FigureWorkers() as figures:  # they import matplotlib while the spec is read and run, then draw
+        spec = _load(args.spec, args.set, args)
+        folder = OutputFolder(args.out)  # checked before anything runs
+        try:
+            res, ref = _simulate_spec(spec, args, compare=args.compare)
+            with folder as tmp:
+                write_scenario(res, tmp, spec.name, reference=ref, figures=figures)
+        except BaseException:
+            figures.abort()  # (kills an unfinished worker: nothing is written after the discard)
+            folder.discard()
+            raise
     print(_line(spec.name, res, ref))
     return 0
 
@@ -340,13 +343,14 @@ def _spec_report(out: Path, specs, quick: bool, fmu_dir=None) -> list:
                 c["from_fmus"] = fmu_poles_case(k, s, fmu_dir)
             except kit.KitError as exc:
                 c["from_fmus"] = {"reason": str(exc)}
-    report, md = spec_report(cases)
+    report, summary, details, imgs = spec_report(cases)
     report["meta"] = {"quick": quick, "specs": [s.name for s in specs]}
     import json
 
     (out / "report.json").write_text(json.dumps(report, indent=2))
-    (out / "report.md").write_text(md)
-    (out / "index.html").write_text(_html(md, {}))
+    (out / "report.md").write_text(summary + "\n" + details + ("\n## Figures\n\nSee index.html.\n" if imgs else ""))
+    (out / "index.html").write_text(_html(summary, imgs, details, title="geosmc analysis: " + ", ".join(
+        s.name for s in specs)))
     return cases
 
 
@@ -407,9 +411,29 @@ def _json_default(o):
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
+def benchmarks(name: str):
+    """Module ``benchmarks.<name>`` of the source checkout this geosmc runs from (the top-level benchmarks/ folder,
+    run by ``make bench``; not part of the installed package): loaded from its path, sys.path unchanged."""
+    import importlib
+    import importlib.util
+
+    if "benchmarks" not in sys.modules:
+        folder = Path(__file__).resolve().parent.parent / "benchmarks"
+        if not (folder / "__init__.py").is_file():
+            raise CLIError(f"geosmc bench runs from a source checkout (its benchmarks/ folder, `make bench`); "
+                           f"{folder} does not exist in this installation")
+        spec = importlib.util.spec_from_file_location("benchmarks", folder / "__init__.py",
+                                                      submodule_search_locations=[str(folder)])
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules["benchmarks"] = mod
+        spec.loader.exec_module(mod)
+    return importlib.import_module(f"benchmarks.{name}")
+
+
 def cmd_bench(args) -> int:
     if args.cli_only:
-        from .scenarios.bench import cli_ratios, format_cli_ratios
+        b = benchmarks("bench")
+        cli_ratios, format_cli_ratios = b.cli_ratios, b.format_cli_ratios
 
         out = Path(args.out)
         try:
@@ -423,7 +447,8 @@ def cmd_bench(args) -> int:
         print(format_cli_ratios(report))
         return 0
     if args.campaign_only:
-        from .campaign.bench import campaign_bench, format_campaign_bench
+        b = benchmarks("campaign_bench")
+        campaign_bench, format_campaign_bench = b.campaign_bench, b.format_campaign_bench
 
         out = Path(args.out)
         try:
@@ -436,9 +461,7 @@ def cmd_bench(args) -> int:
         (out / "campaign_bench.json").write_text(json.dumps(report, indent=2))
         print(format_campaign_bench(report))
         return 0
-    from .scenarios.bench import run_bench
-
-    run_bench(args.out, t_end=args.t_end, fmu_dir=str(_fmu_dir(args)), repeat=args.repeat, quick=args.quick)
+    benchmarks("bench").run_bench(args.out, t_end=args.t_end, fmu_dir=str(_fmu_dir(args)), repeat=args.repeat, quick=args.quick)
     return 0
 
 
@@ -707,7 +730,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     b = sub.add_parser("bench", formatter_class=fmt,
                        help="per-step, setup, whole-process and throughput figures of the unicycle loop, as ratios "
-                            "to a compiled-limit C baseline measured in the same run")
+                            "to a compiled-limit C baseline measured in the same run (`make bench`; the code is the "
+                            "source checkout's benchmarks/ folder)")
     b.add_argument("--out", default="out/bench", metavar="DIR", help="output folder (bench.json)")
     b.add_argument("--t-end", type=float, default=200.0, metavar="S",
                    help="horizon of the baseline and master runs, s (the Python loop runs ≤ 20 s, the Python "
