@@ -79,6 +79,8 @@ class SpacecraftKit(FolderCampaign, SystemKit):
         c = spec["controller"]
         if baselines.is_baseline(c["kind"]):
             law = baselines.controller_law(spec)[0]
+        elif c["kind"] == "integral_smc":
+            law = S.integral_law(spec, S.controller_model(spec) or plant)
         else:
             model = S.controller_model(spec) or plant
             law = SlidingModeTracking(model, SO3LogController(),
@@ -155,6 +157,15 @@ class SpacecraftKit(FolderCampaign, SystemKit):
     def controller_info(self, spec):
         from ...spec.baselines import controller_info
 
+        if spec["controller"]["kind"] == "integral_smc":
+            S = self._schema()
+            g, src = S.integral_gains(spec)
+            gains = {"lambda": g.lambda_, "k_s": g.k_s, "k_i": g.k_i, "integral_limit": g.integral_limit,
+                     "tau_max": g.tau_max}
+            if spec["controller"].get("J") is not None:
+                gains["J"], src = spec["controller"]["J"], dict(src, J="spec")
+            return {"kind": "integral_smc", "fmu": S.INTEGRAL_FMU, "gains": gains, "gain_source": src,
+                    "rule": {"k_i": "lambda/4 when absent (critically damped kinematic PI)"}}
         return controller_info(spec)
 
     def run_meta(self, spec, res):
@@ -167,6 +178,10 @@ class SpacecraftKit(FolderCampaign, SystemKit):
         from ...analysis.cases import analyze_spacecraft
 
         p, c = spec["plant"], spec["controller"]
+        if c["kind"] == "integral_smc":  # the loop with the integral state (docs/integral_smc.md)
+            from .integral_analysis import spacecraft_integral_case
+
+            return spacecraft_integral_case(spec)
         return analyze_spacecraft(np.asarray(p["J"]), np.asarray(p["Js"]), lambda_=c["lambda"], k_s=c["k_s"],
                                   label=spec.name)
 
@@ -176,8 +191,10 @@ class SpacecraftKit(FolderCampaign, SystemKit):
         import numpy as np
 
         from ...baselines import MRPFeedback, QuaternionSlidingMode
-        from ...control import SlidingModeTracking
+        from ...control import IntegralSlidingModeTracking, SlidingModeTracking
 
+        if isinstance(law, IntegralSlidingModeTracking):
+            return self._schema().integral_fmu_parameters(law)
         S = law.system  # the controller's model of the plant
         base = {"J": S.J.reshape(9), "Js": list(S.Js), "tau_max": law.gains.tau_max}
         if isinstance(law, SlidingModeTracking):

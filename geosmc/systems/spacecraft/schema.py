@@ -10,7 +10,10 @@ Tables and keys (SI units):
   bearings); sensor noise: ``attitude_noise`` (rad) and ``rate_noise`` (rad/s) standard deviations per axis,
   ``noise_seed`` (integer): the controller reads R and Ω through the AttitudeSensor FMU when one is > 0
 - ``[controller]`` ``kind = "geometric_smc"``, ``lambda`` (1/s, > 0), ``k_s`` (1/s, > 0), ``J`` (optional: the law's
-  model of the hub inertia, SPD; absent = ``plant.J``, another value is a model mismatch) | a baseline,
+  model of the hub inertia, SPD; absent = ``plant.J``, another value is a model mismatch) | ``"integral_smc"``
+  (the integral law of docs/integral_smc.md, FMU SpacecraftISMC): the same keys plus ``k_i`` (1/s, > 0; absent =
+  λ/4, the critically damped kinematic PI) and ``integral_limit`` (rad, ≥ 0, 0 = no bound: the anti-windup ball
+  ‖ζ‖ ≤ integral_limit of the integral state) | a baseline,
   ``"mrp_pd"``, ``"mrp_pid"``, ``"quaternion_smc"``: the same keys plus the law's gains (``K``, ``P``, ``K_I``,
   ``integral_limit``; ``k``, ``G``, ``epsilon``), each derived by compare's rule when absent (geosmc.spec.baselines)
 - ``[reference]`` ``kind = "slew"`` (``axis``, ``angle`` rad, ``t0`` s, ``T`` s > 0) | ``"track"`` (``amp`` rad,
@@ -56,8 +59,12 @@ _RATES = {"lambda": (positive(), _SLEW["controller"]["lambda"]),
           "k_s": (positive(), _SLEW["controller"]["k_s"]),
           # the law's model of the hub inertia (absent = plant.J; another value is a model mismatch)
           "J": (spd3(), None)}
-# geometric_smc, then the baselines (geosmc.spec.baselines: their gains, or compare's rule from lambda, k_s)
-CONTROLLERS = {"geometric_smc": dict(_RATES), **_baselines.schemas(_baselines.SPACECRAFT, _RATES)}
+# geometric_smc, integral_smc, then the baselines (geosmc.spec.baselines: their gains, or compare's rule from
+# lambda, k_s)
+INTEGRAL_KEYS = {"k_i": (positive(), None),  # 1/s; None = λ/4 (geosmc.control.integral_sliding_mode.default_k_i)
+                 "integral_limit": (nonnegative(), 0.1)}  # rad (the largest static offset the integral absorbs)
+CONTROLLERS = {"geometric_smc": dict(_RATES), "integral_smc": {**_RATES, **INTEGRAL_KEYS},
+               **_baselines.schemas(_baselines.SPACECRAFT, _RATES)}
 REFERENCES = {
     "slew": {k: (chk, _SLEW["reference"][k]) for k, chk in
              (("axis", nonzero_vector(3)), ("angle", real()), ("t0", real()), ("T", positive()))},
@@ -74,7 +81,8 @@ INITIAL = {
 # the reference kinds and controller kinds that exist as FMUs (AttitudeReference; SpacecraftSMC and the baselines'
 # geosmc.spec.baselines.FMU)
 FMU_REFERENCES = ("slew", "track", "hold")
-FMU_CONTROLLERS = ("geometric_smc", *_baselines.SPACECRAFT)
+FMU_CONTROLLERS = ("geometric_smc", "integral_smc", *_baselines.SPACECRAFT)
+INTEGRAL_FMU = "SpacecraftISMC"  # the controller FMU of integral_smc
 
 
 def validate(doc: dict) -> dict:
@@ -216,25 +224,68 @@ def environment(spec) -> dict:
     return on
 
 
+def integral_gains(spec):
+    """The IntegralSlidingModeGains of an integral_smc spec (k_i absent: λ/4) and which key came from where."""
+    from ...control import IntegralSlidingModeGains
+    from ...control.integral_sliding_mode import default_k_i
+
+    c = spec["controller"]
+    k_i = c.get("k_i")
+    src = {"lambda": "spec", "k_s": "spec", "k_i": "spec" if k_i is not None else "rule", "integral_limit": "spec"}
+    g = IntegralSlidingModeGains(c["lambda"], c["k_s"], default_k_i(c["lambda"]) if k_i is None else k_i,
+                                 c["integral_limit"], spec["plant"]["tau_max"])
+    return g, src
+
+
+def integral_law(spec, model=None):
+    """The integral_smc law on the controller's model of the plant (controller.J when set)."""
+    from ...control import IntegralSlidingModeTracking
+    from ...kinematic import SO3LogController
+
+    m = model or controller_model(spec) or system(spec)
+    return IntegralSlidingModeTracking(m, SO3LogController(), integral_gains(spec)[0])
+
+
+def integral_fmu_parameters(law) -> tuple[str, dict]:
+    """(SpacecraftISMC, its parameters) of an IntegralSlidingModeTracking law on a Spacecraft model."""
+    S, g = law.system, law.gains
+    return INTEGRAL_FMU, {"J": np.asarray(S.J, float).reshape(9), "Js": list(S.Js), "lambda": g.lambda_,
+                          "k_s": g.k_s, "k_i": g.k_i, "integral_limit": g.integral_limit, "tau_max": g.tau_max}
+
+
+def _special_law(spec):
+    """The law a non-default controller.kind brings into the runners (None: geometric_smc, built by them)."""
+    kind = spec["controller"]["kind"]
+    if _baselines.is_baseline(kind):
+        return _baselines.controller_law(spec)[0]
+    if kind == "integral_smc":
+        return integral_law(spec)
+    return None
+
+
 def simulate_python(spec, **kw):
-    """The Python twin; a baseline controller.kind runs its law (geosmc.spec.baselines.controller_law) in the same
-    loop."""
+    """The Python twin; a baseline controller.kind runs its law (geosmc.spec.baselines.controller_law), and
+    integral_smc its law (``integral_law``), in the same loop."""
     from ...scenarios.twins import spacecraft_python
 
     args = runner_kwargs(spec)
-    if _baselines.is_baseline(spec["controller"]["kind"]) and "law" not in kw:
-        args["law"] = _baselines.controller_law(spec)[0]
+    if "law" not in kw and (law := _special_law(spec)) is not None:
+        args["law"] = law
     args.update(kw)
     return spacecraft_python(substep=spec["run"]["h_int"], **args)
 
 
 def simulate_fmu(spec, fmu_dir, **kw):
-    """The FMU loop; a baseline controller.kind runs its controller FMU in SpacecraftSMC's place, same wiring."""
+    """The FMU loop; a baseline controller.kind runs its controller FMU in SpacecraftSMC's place, same wiring, and
+    integral_smc runs SpacecraftISMC there."""
     from ...cosim.scenarios import spacecraft_fmu
 
     args = runner_kwargs(spec)
-    if _baselines.is_baseline(spec["controller"]["kind"]) and "controller_fmu" not in kw:
+    kind = spec["controller"]["kind"]
+    if _baselines.is_baseline(kind) and "controller_fmu" not in kw:
         args["controller_fmu"] = _baselines.fmu_parameters(spec, _baselines.controller_law(spec)[0])
+    if kind == "integral_smc" and "controller_fmu" not in kw:
+        args["controller_fmu"] = integral_fmu_parameters(integral_law(spec))
     args.update(kw)
     return spacecraft_fmu(fmu_dir=fmu_dir, h_int=spec["run"]["h_int"], **args)
 
