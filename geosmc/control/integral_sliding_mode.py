@@ -23,8 +23,9 @@ Anti-windup (what keeps the nonlinear picture when the wheels saturate):
   * a bound ‖ζ‖_H ≤ integral_limit (rad; ‖ζ‖_H² = ζᵀHζ / h̄, h̄ = tr H / dim, the Euclidean norm on SO(3), SO(2);
     0 = no bound), by projection: on the boundary the outward component of ζ̇ is removed (continuous time), so
     ζᵀHζ̇ ≤ k_i ζᵀdV and dW_I/dt ≤ −λ⟨dV, ξ_u⟩ − k_s 𝕄(ς, ς) still; the sampled update rescales onto the ball;
-  * conditional integration: no update at a sample where the command was clipped at tau_max (the wheels cannot
-    deliver what W_I's decrease assumes, so the integral does not wind up during a saturated slew).
+  * conditional integration: no update at a sample where the command reached tau_max (|τᵢ| ≥ tau_max for some
+    wheel: the wheels cannot deliver what W_I's decrease assumes, so the integral does not wind up during a
+    saturated slew).
 
 Sampled data (what the controller FMUs do in doStep, and geosmc.simulate's controller-state protocol):
     ζ₀ = 0,   ζ_{k+1} = P_ℓ(ζ_k + h ζ̇_k)  unless sample k saturated (then ζ_{k+1} = ζ_k),   τ_k uses ζ_k.
@@ -152,7 +153,7 @@ class IntegralSlidingModeTracking:
     # -- the law ------------------------------------------------------------------------------------------------
     def evaluate(self, g, r, rdot, p, ref, *, check: bool = True, controller_state=None):
         """(τ, diag) at the integral ζ = ``controller_state`` (default 0). diag: the geometric law's, plus
-        ``integral`` (ζ), ``integral_rate`` (ζ̇), ``integral_frozen`` (τ clipped at this sample), W = W_I and its
+        ``integral`` (ζ), ``integral_rate`` (ζ̇), ``integral_frozen`` (τ at the limit at this sample), W = W_I and its
         exact rate ``dW_dt_theory`` (unsaturated)."""
         n = self.controller_state_size
         if controller_state is None:
@@ -171,8 +172,8 @@ class IntegralSlidingModeTracking:
         tmax = self.gains.tau_max
         frozen = False
         if tmax > 0:
-            frozen = bool(np.any(np.abs(tau) > tmax))
             tau = np.clip(tau, -tmax, tmax)
+            frozen = bool(np.any(np.abs(tau) >= tmax))
         lam, k_i = self.gains.lambda_, self.gains.k_i
         Hz = self.H @ zeta
         diag["tau"] = tau

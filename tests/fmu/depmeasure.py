@@ -149,6 +149,8 @@ def runtime(unzipped, model, n_points=8, seed=1):
     for pt in operating_points(model, md, rng, n_points):
         if "K_I" in pt:
             pt["K_I"] = np.zeros(9)
+        if "k_i" in pt:  # the integral SMCs' integral gain: likewise refused by Model Exchange when > 0
+            pt["k_i"] = np.zeros(1)
         me = _ME(unzipped, model, pt, START.get(model, 0.7))
         try:
             assert me.initialize() == 0, me.i.messages()

@@ -12,9 +12,16 @@ from pathlib import Path
 import numpy as np
 
 from ..kit import KitError
-from .kit import REFERENCE_MODES, ROLES, reference_series
+from .kit import INTEGRAL_FMU, REFERENCE_MODES, ROLES, reference_series
 
 MODELS = (ROLES["reference"], ROLES["controller"], ROLES["plant"])
+
+
+def models_of(spec) -> tuple:
+    """The loop's models for ``spec``: RotorISMC in RotorSMC's place for controller.kind = "integral_smc"."""
+    if spec["controller"]["kind"] == "integral_smc":
+        return (ROLES["reference"], INTEGRAL_FMU, ROLES["plant"])
+    return MODELS
 
 
 def ports(model: str) -> dict:
@@ -46,7 +53,7 @@ def connections(models=MODELS) -> list:
 def parameters(spec) -> dict:
     """The spec as FMU parameters ({"Inst.var": value}); the instance names are the model names."""
     p, c, r, ini, run = spec["plant"], spec["controller"], spec["reference"], spec["initial"], spec["run"]
-    ref, ctl, plant = MODELS
+    ref, ctl, plant = models_of(spec)
     P = {f"{ref}.mode": REFERENCE_MODES[r["kind"]]}
     if r["kind"] == "slew":
         P.update({f"{ref}.angle": r["angle"], f"{ref}.t0": r["t0"], f"{ref}.T": r["T"]})
@@ -54,21 +61,26 @@ def parameters(spec) -> dict:
         P[f"{ref}.theta"] = r["theta"]
     P.update({f"{ctl}.J": p["J"], f"{ctl}.Js": p["Js"], f"{ctl}.lambda": c["lambda"], f"{ctl}.k_s": c["k_s"],
               f"{ctl}.tau_max": p["tau_max"]})
+    if ctl == INTEGRAL_FMU:
+        from .kit import RotorKit
+
+        g = RotorKit.integral_law(spec).gains
+        P.update({f"{ctl}.k_i": g.k_i, f"{ctl}.integral_limit": g.integral_limit})
     P.update({f"{plant}.J": p["J"], f"{plant}.Js": p["Js"], f"{plant}.tau_max": p["tau_max"],
               f"{plant}.theta0": ini["theta0"], f"{plant}.Omega0": ini["Omega0"],
               f"{plant}.phi_dot0": ini["phi_dot0"], f"{plant}.h_int": run["h_int"]})
     return P
 
 
-def cosimulation(fmu_dir, loop: str = "auto"):
+def cosimulation(fmu_dir, loop: str = "auto", models=MODELS):
     """The loop as a (not yet opened) ``geosmc.cosim.CoSimulation`` over the FMUs in ``fmu_dir`` (FMI 2.0 or, for
-    ``fmu_dir/fmi3``, 3.0)."""
+    ``fmu_dir/fmi3``, 3.0); ``models``: e.g. ``models_of(spec)``."""
     from ...cosim.master import CoSimulation
 
-    missing = [m for m in MODELS if not (Path(fmu_dir) / f"{m}.fmu").is_file()]
+    missing = [m for m in models if not (Path(fmu_dir) / f"{m}.fmu").is_file()]
     if missing:
         raise KitError(f"system 'rotor': FMUs {', '.join(missing)} not found in {fmu_dir} (make fmus)")
-    return CoSimulation({m: str(Path(fmu_dir) / f"{m}.fmu") for m in MODELS}, connections(), loop=loop)
+    return CoSimulation({m: str(Path(fmu_dir) / f"{m}.fmu") for m in models}, connections(models), loop=loop)
 
 
 # FMU variable -> result series (the Python run's names); shape-space quantities are (N, 1) as in Python
@@ -88,12 +100,16 @@ def simulate_fmu(spec, fmu_dir, loop: str = "auto", *, sim=None, n_out="spec", s
 
     run = spec["run"]
     n_out = run["n_out"] if n_out == "spec" else n_out
-    raw = (sim or cosimulation(fmu_dir, loop)).run(run["t_end"], run["h"], n_out=n_out, stride=stride,
-                                                   parameters=parameters(spec))
+    models = models_of(spec)
+    raw = (sim or cosimulation(fmu_dir, loop, models)).run(run["t_end"], run["h"], n_out=n_out, stride=stride,
+                                                           parameters=parameters(spec))
     s = raw.series
-    series = {name: np.asarray(s[f"{m}.{name}"], float) for m, names in SERIES.items() for name in names}
+    ctl = {ROLES["controller"]: models[1]}  # RotorISMC has RotorSMC's outputs under the same names
+    series = {name: np.asarray(s[f"{ctl.get(m, m)}.{name}"], float) for m, names in SERIES.items() for name in names}
     for (m, var), name in COLUMN.items():
-        series[name] = np.asarray(s[f"{m}.{var}"], float).reshape(-1, 1)
+        series[name] = np.asarray(s[f"{ctl.get(m, m)}.{var}"], float).reshape(-1, 1)
+    if models[1] == INTEGRAL_FMU:  # the integral ζ, as the Python run's controller_state
+        series["controller_state"] = np.asarray(s[f"{INTEGRAL_FMU}.zeta"], float).reshape(-1, 1)
     series["R"] = np.array([rotation_z(rotation(t)).reshape(9) for t in series["theta"]])
     ref = MODELS[0]
     series.update(reference_series(s[f"{ref}.theta_d"], s[f"{ref}.omega_d"], s[f"{ref}.omega_d_dot"]))
@@ -105,4 +121,4 @@ def simulate_fmu(spec, fmu_dir, loop: str = "auto", *, sim=None, n_out="spec", s
     return raw
 
 
-__all__ = ["MODELS", "connections", "cosimulation", "parameters", "ports", "simulate_fmu"]
+__all__ = ["MODELS", "connections", "cosimulation", "models_of", "parameters", "ports", "simulate_fmu"]

@@ -26,6 +26,7 @@ from ..kit import Built, KitError, SystemKit
 SPEC = "rotor_slew"
 # role -> FMU model of the closed loop AngleReference → RotorSMC ⇄ PlanarRotor
 ROLES = {"reference": "AngleReference", "controller": "RotorSMC", "plant": "PlanarRotor"}
+INTEGRAL_FMU = "RotorISMC"  # the controller FMU of controller.kind = "integral_smc" (same ports as RotorSMC)
 REFERENCE_MODES = {"slew": 1, "hold": 2}  # AngleReference's Integer parameter ``mode``
 
 
@@ -60,8 +61,10 @@ class RotorKit(SystemKit):
         d = _defaults()
         plant = {"J": (positive(), d["plant"]["J"]), "Js": (positive(), d["plant"]["Js"]),
                  "tau_max": (nonnegative(), d["plant"]["tau_max"])}
-        controllers = {"geometric_smc": {"lambda": (positive(), d["controller"]["lambda"]),
-                                         "k_s": (positive(), d["controller"]["k_s"])}}
+        rates = {"lambda": (positive(), d["controller"]["lambda"]), "k_s": (positive(), d["controller"]["k_s"])}
+        controllers = {"geometric_smc": dict(rates),
+                       # the integral law (docs/integral_smc.md): k_i 1/s (None = λ/4), integral_limit rad (0 = none)
+                       "integral_smc": {**rates, "k_i": (positive(), None), "integral_limit": (nonnegative(), 0.1)}}
         references = {"slew": {"angle": (real(), d["reference"]["angle"]), "t0": (real(), d["reference"]["t0"]),
                                "T": (positive(), d["reference"]["T"])},
                       "hold": {"theta": (real(), 0.0)}}
@@ -116,11 +119,37 @@ class RotorKit(SystemKit):
 
         p, c, ini = spec["plant"], spec["controller"], spec["initial"]
         plant = self.plant(spec)
-        law = SlidingModeTracking(plant, SO2LogController(), SlidingModeGains(c["lambda"], c["k_s"], p["tau_max"]))
+        if c["kind"] == "integral_smc":
+            law = self.integral_law(spec, plant)
+        else:
+            law = SlidingModeTracking(plant, SO2LogController(), SlidingModeGains(c["lambda"], c["k_s"],
+                                                                                  p["tau_max"]))
         x0 = InitialState(SO2.exp([ini["theta0"]]), np.zeros(1), np.array([ini["phi_dot0"]], float),
                           plant.momentum(ini["Omega0"], ini["phi_dot0"]))
         return Built(plant=plant, law=law, reference=self.reference(spec), initial=x0,
                      actuator=torque_limit(p["tau_max"]))
+
+    @staticmethod
+    def integral_law(spec, plant=None):
+        """The integral_smc law (geosmc.control.integral_sliding_mode) on SO2LogController; k_i absent: λ/4."""
+        from ...control import IntegralSlidingModeGains, IntegralSlidingModeTracking
+        from ...control.integral_sliding_mode import default_k_i
+        from .so2 import SO2LogController
+
+        c = spec["controller"]
+        k_i = default_k_i(c["lambda"]) if c.get("k_i") is None else c["k_i"]
+        return IntegralSlidingModeTracking(plant or RotorKit.plant(spec), SO2LogController(),
+                                           IntegralSlidingModeGains(c["lambda"], c["k_s"], k_i, c["integral_limit"],
+                                                                    spec["plant"]["tau_max"]))
+
+    def controller_info(self, spec):
+        info = super().controller_info(spec)
+        if spec["controller"]["kind"] == "integral_smc":
+            g = self.integral_law(spec).gains
+            info.update(fmu=INTEGRAL_FMU, gains=dict(info["gains"], k_i=g.k_i),
+                        gain_source=dict(info["gain_source"],
+                                         k_i="spec" if spec["controller"].get("k_i") is not None else "rule"))
+        return info
 
     def build_law(self, model, gains, tau_max=0.0):
         """The Thm 3.3 law on ``model`` with SO2LogController and the spec's λ, k_s (compare)."""
@@ -179,9 +208,10 @@ class RotorKit(SystemKit):
         """The loop's connections [("Src.var", "Dst.var"), …], derived from the models' port names."""
         from .fmu import connections
 
-        if controller not in (None, self.controller_fmu) or sensor:
-            raise KitError("system 'rotor': one loop only (AngleReference → RotorSMC ⇄ PlanarRotor, no sensor)")
-        return connections()
+        if controller not in (None, self.controller_fmu, INTEGRAL_FMU) or sensor:
+            raise KitError("system 'rotor': one loop only (AngleReference → RotorSMC or RotorISMC ⇄ PlanarRotor, "
+                           "no sensor)")
+        return connections((ROLES["reference"], controller or self.controller_fmu, ROLES["plant"]))
 
     def fmu_parameters(self, spec, complete=False) -> dict:
         """The spec as the loop's FMU parameters {"Model.var": value} (instances named as their models)."""
@@ -200,6 +230,16 @@ class RotorKit(SystemKit):
     def analysis_case(self, spec, quick: bool = True, progress: bool = False) -> dict:
         """Poles of the loop linearized at the identity (python-control) against the closed form
         (s + λ)(s + k_s) + A²/(2𝕄), and the decay rate of a simulated run (geosmc.systems.rotor.analysis)."""
+        if spec["controller"]["kind"] == "integral_smc":  # with the integral state (docs/integral_smc.md)
+            from ...analysis.integral_linear import jacobian
+            from ..spacecraft.integral_analysis import integral_case
+
+            law = self.integral_law(spec)
+            S = law.system
+            case = integral_case(law, spec.name, [float(S.A()[0, 0])], [float(S.M()[0, 0])], jacobian=jacobian,
+                                 states="θ_e = log g_e, φ̇, ζ (integral); reference at rest, p = 0")
+            case["system"] = self.name
+            return case
         from .analysis import analysis_case
 
         return analysis_case(self, spec, quick=quick)

@@ -51,11 +51,15 @@ def lyapunov_certificate(A) -> dict:
             "positive_definite": bool(eig[0] > 0), "certified_rate": certified_rate(A) if stable else None}
 
 
-def integral_case(law, label: str, A_diag=None, M_diag=None) -> dict:
+def integral_case(law, label: str, A_diag=None, M_diag=None, jacobian=None, states: str = "") -> dict:
     """Poles (python-control), closed form (when ``A_diag``, ``M_diag`` are given: a diagonal model), certificate
-    and verdict of an IntegralSlidingModeTracking law."""
+    and verdict of an IntegralSlidingModeTracking law. ``jacobian``: law -> {"A", "relative_spread", "smooth"}
+    (default geosmc.baselines.linear.jacobian, the spacecraft's chart; any unconstrained system:
+    analysis.integral_linear.jacobian)."""
     from ...analysis.cases import verdict as rate_verdict
-    from ...baselines.linear import jacobian
+
+    if jacobian is None:
+        from ...baselines.linear import jacobian
 
     g = law.gains
     jac = jacobian(law)
@@ -65,7 +69,7 @@ def integral_case(law, label: str, A_diag=None, M_diag=None) -> dict:
     cert = lyapunov_certificate(A)
     case = {"label": label, "controller": "integral_smc",
             "gains": {"lambda": g.lambda_, "k_s": g.k_s, "k_i": g.k_i, "integral_limit": g.integral_limit},
-            "states": "x = log R_e, δω = Ω, ζ (integral); R_d = I, p = 0",
+            "states": states or "x = log R_e, δω = Ω, ζ (integral); R_d = I, p = 0",
             "poles": [[float(p.real), float(p.imag)] for p in poles[np.argsort(-poles.real)]],
             "measured_rate": measured, "jacobian_relative_spread": jac["relative_spread"],
             "certificate": cert, "bound_state_rate": cert["certified_rate"],
