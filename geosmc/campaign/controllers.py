@@ -34,7 +34,8 @@ from .sampling import Sample, sample
 ALIASES = {"geometric": "geometric_smc"}
 GAIN_RULE = "rate"
 BASELINE_FMUS = {"mrp_pd": "SpacecraftMRPFeedback", "quaternion_smc": "SpacecraftQuaternionSMC",
-                 "kanayama": "UnicycleKanayama", "samson": "UnicycleSamson"}
+                 "kanayama": "UnicycleKanayama", "samson": "UnicycleSamson",
+                 "integral_smc": "SpacecraftISMC"}  # the integral geometric SMC (docs/integral_smc.md)
 
 _local = threading.local()
 

@@ -97,17 +97,27 @@ def run_sample(spec_data: dict, s: Sample, fmu_dir: str) -> dict:
     n_steps = int(round(s.data["run"]["t_end"] / s.data["run"]["h"]))
     stride = max(1, -(-n_steps // (MAX_RECORDS - 1)))
     sensor = kit.sensor(view) is not None
+    own = _spec_controller_fmu(kit, view)
     try:
-        sim = _Timed(_cosim(kind, fmu_dir, sensor), s.data["campaign"]["run_timeout"])
+        sim = _Timed(_cosim(kind, fmu_dir, sensor, name=own, controller=own), s.data["campaign"]["run_timeout"])
         res = kit.simulate_fmu(view, fmu_dir, sim=sim, n_out=None, stride=stride)
         row.update(metrics(kind, s.data, res))
         row.update(failed=False, failure="")
     except Exception as exc:  # an FMU error, a timeout, a numerical failure: recorded, never raised
-        _discard(kind, fmu_dir, sensor)
+        _discard(kind, fmu_dir, sensor, name=own)
         row.update({k: math.nan for k in metric_names(kind)})
         row.update(converged=False, failed=True, failure=" ".join(f"{type(exc).__name__}: {exc}".split())[:2000])
     row["overrides"] = "\n".join(s.overrides)
     return ordered(row, kind, s)
+
+
+def _spec_controller_fmu(kit, view):
+    """The controller FMU of the spec's own controller.kind when it is not the kit's default one (e.g. integral_smc:
+    SpacecraftISMC), else None (the kit's loop as it is)."""
+    if view["controller"]["kind"] == "geometric_smc":
+        return None
+    fmu = kit.controller_info(view).get("fmu")
+    return None if fmu in (None, kit.controller_fmu) else fmu
 
 
 def ordered(row: dict, kind: str, s: Sample) -> dict:

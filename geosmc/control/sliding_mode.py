@@ -63,13 +63,8 @@ class SlidingModeTracking:
         tau, _ = self.evaluate(g, r, rdot, p, ref)
         return tau
 
-    def evaluate(self, g, r, rdot, p, ref: Reference, *, check: bool = True, kinematic_offset=None,
-                 kinematic_offset_rate=None):
-        """Returns (τ, diagnostics). Diagnostics hold every intermediate the paper names.
-
-        kinematic_offset, kinematic_offset_rate: an element ζ ∈ 𝔤 added to the kinematic controller inside the
-        sliding variable, λξ_u(g_e) → λ(ξ_u(g_e) + ζ), and its time derivative ζ̇ (for ∇w): the hook of the integral
-        law (geosmc.control.integral_sliding_mode). None (the default) is the paper's law, bit for bit."""
+    def evaluate(self, g, r, rdot, p, ref: Reference, *, check: bool = True):
+        """Returns (τ, diagnostics). Diagnostics hold every intermediate the paper names."""
         S, G, kin = self.system, self.system.group, self.kin
         lam, k_s = self.gains.lambda_, self.gains.k_s
         if check:
@@ -91,16 +86,13 @@ class SlidingModeTracking:
         u = kin.xi_u(g_e)
         mv = S.momentum_velocity(r, p)
         Adag = S.A_dagger(r)
-        u_k = u if kinematic_offset is None else u + np.asarray(kinematic_offset, dtype=float)
-        a = lam * u_k - xi_ff + mv
+        a = lam * u - xi_ff + mv
         w = -Adag @ a  # eq. (w) / (nhw)
         varsigma = rdot + w  # eq. (s2) / (nhs2)
 
         # d/dt w along the closed loop, analytically
         pdot = S.momentum_rate(r, rdot, xi, p)
         u_dot = kin.xi_u_rate(g_e, xi_e)
-        if kinematic_offset is not None:
-            u_dot = u_dot + np.asarray(kinematic_offset_rate, dtype=float)
         if S.constrained:
             ff_dot = np.asarray(ref.xi_d_dot, dtype=float)
         else:  # d/dt Ad_{g_e⁻¹}ξ_d = −ad_{ξ_e} Ad_{g_e⁻¹}ξ_d + Ad_{g_e⁻¹} ξ̇_d
@@ -120,8 +112,6 @@ class SlidingModeTracking:
         V_G = kin.V(g_e)
         W = V_G + 0.5 * float(varsigma @ M @ varsigma)
         cross = float(dV @ (xi_ff - xi_d_moved))  # ⟨dV, ξ_d − Ad_{g_e⁻¹}ξ_d⟩: zero when unconstrained
-        if kinematic_offset is not None:  # d/dt(V + ½𝕄(ς,ς)) gains −λ⟨dV, ζ⟩ (ξ_e = −Aς − λ(ξ_u + ζ))
-            cross -= lam * float(dV @ np.asarray(kinematic_offset, dtype=float))
         diag = {
             "g_e": g_e,
             "xi": xi,

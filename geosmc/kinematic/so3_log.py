@@ -42,12 +42,6 @@ class SO3LogController(KinematicController):
         return math.pi - SO3.angle(g) <= tol
 
     @staticmethod
-    def hessian_at_identity() -> np.ndarray:
-        """Hess V(e) = ½ I₃ (dV = (sin(ϑ/2)/ϑ) x = x/2 + O(ϑ²x)): the integral law's metric
-        (geosmc.control.integral_sliding_mode)."""
-        return 0.5 * np.eye(3)
-
-    @staticmethod
     def y_analytic(theta: float) -> float:
         """y along the flow: ϑ sin(ϑ/2) / (4 sin²(ϑ/4)); 2 at ϑ → 0, π/2 at ϑ = π."""
         if theta < 1e-4:

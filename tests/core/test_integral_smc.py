@@ -8,16 +8,16 @@ import pytest
 
 from geosmc.control import (IntegralSlidingModeGains, IntegralSlidingModeTracking, Reference, SlidingModeGains,
                             SlidingModeTracking)
-from geosmc.control.integral_sliding_mode import default_k_i, hessian_at_identity
+from geosmc.control.integral_sliding_mode import default_k_i
 from geosmc.kinematic import SO3LogController
 from geosmc.lie import SO3
 from geosmc.systems.spacecraft import Spacecraft
 from geosmc.systems.spacecraft.integral_analysis import closed_form_poles, lyapunov_certificate, routh_hurwitz
 
-GAINS = [(0.01, 0.02, 0.0025), (0.5, 1.0, 0.3), (1.0, 0.3, 2.0), (0.2, 0.2, 0.05)]
+GAINS = [(0.01, 0.02, 0.005), (0.5, 1.0, 0.3), (1.0, 0.3, 2.0), (0.2, 0.2, 0.05)]
 
 
-def _law(J=None, lam=0.01, ks=0.02, ki=0.0025, lim=0.0, tmax=0.0, Js=None):
+def _law(J=None, lam=0.01, ks=0.02, ki=0.005, lim=0.0, tmax=0.0, Js=None):
     sc = Spacecraft() if J is None else Spacecraft(J, [0.0796] * 3 if Js is None else Js)
     return IntegralSlidingModeTracking(sc, SO3LogController(), IntegralSlidingModeGains(lam, ks, ki, lim, tmax))
 
@@ -37,11 +37,13 @@ def test_closed_form_poles_match_python_control_linearization(J, lam, ks, ki):
     assert np.all(cf.real < 0)
 
 
-def test_without_wheel_coupling_the_cubic_factors_into_reaching_and_kinematic_PI():
-    """a → 0: s³ + (λ+k_s)s² + (λk_s + λk_i)s + λk_ik_s = (s + k_s)(s² + λs + λk_i); k_i = λ/4 double root −λ/2."""
-    lam, ks = 0.01, 0.02
-    cf = np.sort(closed_form_poles([0.0], [1.0], lam, ks, default_k_i(lam)).real)
-    np.testing.assert_allclose(cf, [-ks, -lam / 2, -lam / 2], rtol=1e-6)
+def test_without_wheel_coupling_the_cubic_factors_into_kinematic_and_PI_reaching():
+    """a → 0: the cubic is (s + λ)(s² + k_s s + k_s k_i); k_i = k_s/4 gives the double root −k_s/2 (λ ≠ k_s/2
+    here: spacecraft_slew's λ = k_s/2 makes it a triple root, which np.roots resolves only to ~eps^(1/3))."""
+    lam, ks = 0.004, 0.02
+    cf = np.sort(closed_form_poles([0.0], [1.0], lam, ks, default_k_i(ks)).real)
+    np.testing.assert_allclose(cf, np.sort([-lam, -ks / 2, -ks / 2]),
+                               rtol=1e-6)
 
 
 @pytest.mark.parametrize("ki", [1e-6, 1e-3, 1.0, 1e3])
@@ -91,60 +93,53 @@ def test_W_I_rate_identity_by_finite_differences_along_the_closed_loop():
         M = S.M(np.zeros(3))
         expected = -0.5 * float(d["dV"] @ d["xi_u"]) - 1.0 * float(d["varsigma"] @ M @ d["varsigma"])
         assert fd == pytest.approx(expected, rel=1e-6, abs=1e-9)
-        assert d["dW_dt_theory"] == pytest.approx(expected, rel=1e-12, abs=1e-15)
+        assert d["dW_dt_theory"] == pytest.approx(expected, rel=1e-10, abs=1e-13)
+        # σ = ξ_e + λξ_u is the sliding residual pulled to 𝔤: −Aς
+        np.testing.assert_allclose(d["sigma"], -S.A() @ d["varsigma"], rtol=1e-10, atol=1e-13)
 
 
 def test_zero_integral_is_the_paper_law_bit_for_bit():
+    """z = 0: the torque and the diagnostics V_G, ς of the integral law are the paper's law's floats; with z ≠ 0 the
+    torque moves by exactly k_s k_i 𝕄A†z (before the clip)."""
     rng = np.random.default_rng(5)
     sc = Spacecraft()
     smc = SlidingModeTracking(sc, SO3LogController(), SlidingModeGains(0.01, 0.02, 0.2))
-    law = IntegralSlidingModeTracking(sc, SO3LogController(), IntegralSlidingModeGains(0.01, 0.02, 0.0025, 0.1, 0.2))
+    law = IntegralSlidingModeTracking(sc, SO3LogController(), IntegralSlidingModeGains(0.01, 0.02, 0.005, 0.1, 0.2))
+    smc0 = SlidingModeTracking(sc, SO3LogController(), SlidingModeGains(0.01, 0.02, 0.0))
+    law0 = IntegralSlidingModeTracking(sc, SO3LogController(), IntegralSlidingModeGains(0.01, 0.02, 0.005))
     for _ in range(10):
         R, Rd = SO3.exp(rng.normal(size=3)), SO3.exp(rng.normal(size=3))
-        args = (R, np.zeros(3), rng.normal(size=3) * 50, rng.normal(size=3), Reference(Rd, rng.normal(size=3) * 1e-3,
-                                                                                       rng.normal(size=3) * 1e-5))
+        args = (R, np.zeros(3), rng.normal(size=3) * 50, rng.normal(size=3),
+                Reference(Rd, rng.normal(size=3) * 1e-3, rng.normal(size=3) * 1e-5))
         t0, d0 = smc.evaluate(*args)
         t1, d1 = law.evaluate(*args, controller_state=np.zeros(3))
-        # ζ = 0 but ζ̇ = 2k_i dV ≠ 0 enters ∇w: the torque differs by M A† λ ζ̇ exactly
-        Adag, M = sc.A_dagger(None), sc.M(None)
-        unclipped = t0 if np.all(np.abs(t0) < 0.2) else None
-        if unclipped is not None and np.all(np.abs(t1) < 0.2):
-            np.testing.assert_allclose(t1 - t0, M @ Adag @ (0.01 * d1["integral_rate"]), rtol=1e-9, atol=1e-15)
-        assert d1["V_G"] == d0["V_G"]
-    # the hook itself: no offset = the same floats
-    t2, _ = smc.evaluate(*args, kinematic_offset=None)
-    assert np.array_equal(t2, t0)
-
-
-def test_hessian_is_exact_and_matches_finite_differences():
-    kin = SO3LogController()
-    H = hessian_at_identity(kin)
-    assert np.array_equal(H, 0.5 * np.eye(3))
-
-    class NoHessian:
-        group = SO3
-        dV = staticmethod(kin.dV)
-
-    np.testing.assert_allclose(hessian_at_identity(NoHessian()), H, atol=1e-9)
+        assert np.array_equal(t0, t1) and d0["V_G"] == d1["V_G"] and np.array_equal(d0["varsigma"], d1["varsigma"])
+        z = rng.normal(size=3) * 0.01
+        u0, _ = smc0.evaluate(*args)
+        u1, _ = law0.evaluate(*args, controller_state=z)
+        np.testing.assert_allclose(u1 - u0, 0.02 * 0.005 * sc.M() @ sc.A_dagger() @ z, rtol=1e-9, atol=1e-15)
 
 
 def test_anti_windup_ball_projection_and_saturation_freeze():
-    law = _law(lim=0.05, tmax=0.2)
+    """Equal inertias make N isotropic (‖z‖_N = |z|): the outward radial part of ż is removed on the boundary, the
+    update rescales onto the ball, and a sample at the torque limit freezes z."""
+    law = _law(np.diag([900.0, 900.0, 900.0]), lim=0.05, tmax=0.2)
     h = 0.1
     z = np.array([0.05, 0.0, 0.0])  # on the boundary
-    rate = law.integral_rate(z, np.array([0.3, 0.2, 0.0]))  # outward radial part removed
-    assert rate[0] == pytest.approx(0.0, abs=1e-18) and rate[1] == pytest.approx(2 * 0.0025 * 0.2)
-    inward = law.integral_rate(z, np.array([-0.3, 0.0, 0.0]))
-    assert inward[0] == pytest.approx(-2 * 0.0025 * 0.3)
+    assert law.integral_norm(z) == pytest.approx(0.05, rel=1e-14)
+    rate = law.integral_rate(z * (1 + 1e-15), np.array([0.3, 0.2, 0.0]))
+    assert rate[0] == pytest.approx(0.0, abs=1e-16) and rate[1] == 0.2
+    np.testing.assert_array_equal(law.integral_rate(z, np.array([-0.3, 0.0, 0.0])), [-0.3, 0.0, 0.0])  # inward
     z2 = law.update_controller_state(np.array([0.049, 0.01, 0.0]),
                                      {"integral_frozen": False, "integral_rate": np.array([1.0, 1.0, 0.0])}, h)
-    assert law.integral_norm(z2) == pytest.approx(0.05, rel=1e-15)
+    assert law.integral_norm(z2) == pytest.approx(0.05, rel=1e-14)
+    np.testing.assert_allclose(z2 / np.linalg.norm(z2), np.array([0.149, 0.11, 0.0]) / np.hypot(0.149, 0.11))
     z3 = law.update_controller_state(z, {"integral_frozen": True, "integral_rate": np.ones(3)}, h)
     assert np.array_equal(z3, z)
-    # a command beyond tau_max freezes: a large attitude error at a fast gain
+    # a command at the limit freezes: a large attitude error
     tau, d = law.evaluate(SO3.exp([2.0, 0.0, 0.0]), np.zeros(3), np.zeros(3), np.zeros(3),
                           Reference(np.eye(3), np.zeros(3), np.zeros(3)), controller_state=np.zeros(3))
-    assert np.max(np.abs(tau)) <= 0.2 and d["integral_frozen"] is (bool(np.max(np.abs(tau)) == 0.2))
+    assert np.max(np.abs(tau)) == 0.2 and d["integral_frozen"] is True
 
 
 def test_bad_gains_and_inputs_raise_precisely():
@@ -165,14 +160,15 @@ def test_bad_gains_and_inputs_raise_precisely():
 
 def test_constant_disturbance_final_error_python_below_1e_6():
     """Hold at R_d = I under the issue's constant body torque (2, −1, 1.5)e-5 N m, gains ×10 of spacecraft_slew's
-    (λ = 0.1, k_s = 0.2 1/s; the slowest pole −λ/2 ⇒ envelope ~ t e^{−0.05 t}): the integral law's final error is
-    ≤ 1e-6 where the geometric SMC keeps the static error J⁻¹d/(λk_s) (√2 × 1.785e-6 = 2.52e-6)."""
+    (λ = 0.1, k_s = 0.2 1/s, k_i = k_s/4: poles −λ and −k_s/2 twice ⇒ envelope ~ t² e^{−0.1 t}): the integral
+    law's final error is ≤ 1e-6 where the geometric SMC keeps the static error J⁻¹d/(λk_s) (√2 × 1.785e-6 =
+    2.52e-6)."""
     from geosmc.scenarios.twins import spacecraft_python
 
     kw = dict(mode="slew", t_end=300.0, h=0.1, substep=0.1, angle=0.0, t0=-1.0, T=1.0, tau_max=0.2,
               environment={"tau_dist": [2e-5, -1e-5, 1.5e-5]}, n_out=31)
     law = IntegralSlidingModeTracking(Spacecraft(), SO3LogController(),
-                                      IntegralSlidingModeGains(0.1, 0.2, default_k_i(0.1), 0.1, 0.2))
+                                      IntegralSlidingModeGains(0.1, 0.2, default_k_i(0.2), 0.1, 0.2))
     e_i = spacecraft_python(law=law, **kw)["pose_error_fro"][-1]
     e_g = spacecraft_python(lambda_=0.1, k_s=0.2, **kw)["pose_error_fro"][-1]
     assert e_i <= 1e-6

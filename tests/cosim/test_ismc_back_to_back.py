@@ -1,5 +1,5 @@
 """SpacecraftISMC (the integral geometric SMC's controller FMU, issue 18) against geosmc.control's
-IntegralSlidingModeTracking: outputs at random points (ζ = 0), the discrete integral's sequence by hand, Model
+IntegralSlidingModeTracking: outputs at random points (z = 0), the discrete integral's sequence by hand, Model
 Exchange's refusal of k_i > 0, bad parameters, and the closed loop (AttitudeReference → SpacecraftISMC ⇄
 Spacecraft3RW, FMI 2.0 and 3.0) step by step against the Python sampled-data run with a constant disturbance, the
 torque clip (conditional integration) and the anti-windup ball binding."""
@@ -32,7 +32,7 @@ def _params(law):
     return integral_fmu_parameters(law)[1]
 
 
-def _law(lam=0.1, ks=0.5, ki=0.05, lim=0.0, tmax=0.0, J=None):
+def _law(lam=0.1, ks=0.5, ki=0.125, lim=0.0, tmax=0.0, J=None):
     sc = Spacecraft() if J is None else Spacecraft(J, [0.0796] * 3)
     return IntegralSlidingModeTracking(sc, SO3LogController(), IntegralSlidingModeGains(lam, ks, ki, lim, tmax))
 
@@ -54,7 +54,7 @@ def test_outputs_at_random_points_match_python(fmu_dir):
             for k, v in (("R", R), ("R_d", R_d), ("Omega", Om), ("phi_dot", pd), ("Omega_d", Od),
                          ("Omega_d_dot", Odd)):
                 inst.set(k, np.ravel(v))
-            for k, a, b in (("tau", inst.get("tau"), tau), ("dV", inst.get("dV"), d["dV"]),
+            for k, a, b in (("tau", inst.get("tau"), tau), ("sigma", inst.get("sigma"), d["sigma"]),
                             ("W", inst.get("W"), [d["W"]]), ("V_G", inst.get("V_G"), [d["V_G"]]),
                             ("varsigma_norm", inst.get("varsigma_norm"), [d["varsigma_norm"]])):
                 den = max(float(np.max(np.abs(b))), 1e-300)
@@ -66,11 +66,15 @@ def test_outputs_at_random_points_match_python(fmu_dir):
 
 @pytest.mark.parametrize("version", [2, 3])
 def test_integral_sequence_by_hand_ball_and_reset(fmu_dir, version):
-    """Constant inputs R = rz(0.3), R_d = I, at rest: dV = sin(0.15) e_z, ζ̇ = 2k_i sin(0.15) e_z; with k_i = 0.5,
-    h = 0.2 each step adds c = 0.2 sin(0.15) to ζ_z until the ball ℓ = 0.07 binds at step 3 (3c = 0.0896 > ℓ),
-    where ζ is rescaled onto ℓ exactly and stays (the outward rate is projected away: ζ̇ = 0)."""
-    c, h, lim = 0.2 * math.sin(0.15), 0.2, 0.07
+    """Constant inputs R = rz(0.3), R_d = I, at rest: σ = Ω_e + λx = (0, 0, 0.3λ); with λ = 0.1, h = 0.2 each step
+    adds c = 0.006 rad to z_z until the ball binds (N is diagonal: ‖z‖_N = √(N₃₃/N̄) |z_z| ≥ ℓ = 0.012 at step 3),
+    where z is rescaled onto ‖z‖_N = ℓ exactly and stays (the outward rate is projected away)."""
+    c, h, lim = 0.2 * 0.1 * 0.3, 0.2, 0.012
     law = _law(lam=0.1, ks=0.5, ki=0.5, lim=lim)
+    N = law.N
+    scale = np.sqrt(N[2, 2] / (np.trace(N) / 3))
+    zmax = lim / scale
+    assert 2 * c * scale < lim < 3 * c * scale
     inst = _inst(fmu_dir, version)
     try:
         for attempt in range(2):
@@ -78,12 +82,12 @@ def test_integral_sequence_by_hand_ball_and_reset(fmu_dir, version):
             inst.set("R", SO3.exp([0.0, 0.0, 0.3]).ravel())
             t = 0.0
             for n in range(5):
-                z = min(n * c, lim)
-                np.testing.assert_allclose(inst.get("zeta"), [0.0, 0.0, z], rtol=1e-14, atol=0)
-                np.testing.assert_allclose(inst.get("dV"), [0.0, 0.0, math.sin(0.15)], rtol=1e-14, atol=1e-18)
+                z = min(n * c, zmax)
+                np.testing.assert_allclose(inst.get("z"), [0.0, 0.0, z], rtol=1e-13, atol=0)
+                np.testing.assert_allclose(inst.get("sigma"), [0.0, 0.0, 0.03], rtol=1e-14, atol=1e-18)
                 inst._check_call("doStep", lambda: inst.fmu.doStep(t, h))
                 t += h
-            assert inst.get("zeta")[2] == pytest.approx(lim, rel=1e-15)
+            assert law.integral_norm(inst.get("z")) == pytest.approx(lim, rel=1e-15)
             inst.reset()
     finally:
         inst.close()
@@ -151,8 +155,8 @@ def _python_run(law, t_end, d, rot0, h):
 
 @pytest.mark.parametrize("version", [2, 3])
 def test_closed_loop_fmu_matches_python_step_by_step(fmu_dir, version):
-    """A fast test spacecraft (J = diag(10, 12, 8), λ = 0.2, k_s = 0.4, k_i = λ/4), a 1.2 rad initial error that
-    saturates the 0.05 N m wheels (the integral is frozen there), a ball ℓ = 0.02 rad that binds, a constant body
+    """A fast test spacecraft (J = diag(10, 12, 8), λ = 0.2, k_s = 0.4, k_i = k_s/4), a 1.2 rad initial error that
+    saturates the 0.05 N m wheels (the integral is frozen there), a ball ℓ = 0.002 rad that binds, a constant body
     torque: per-step torques, ζ and the attitude of the co-simulation equal the Python run's. The samples clipped
     at τ_max (where the integral is frozen) are the same in both; elsewhere the torques agree to 1e-8 of the peak:
     measured 4.4e-9, at the first unsaturated sample after the saturated slew, where a round-off difference of the
@@ -160,19 +164,19 @@ def test_closed_loop_fmu_matches_python_step_by_step(fmu_dir, version):
     carried through the clipped segment."""
     J = np.diag([10.0, 12.0, 8.0])
     law = IntegralSlidingModeTracking(Spacecraft(J, [0.0796] * 3), SO3LogController(),
-                                      IntegralSlidingModeGains(0.2, 0.4, 0.05, 0.02, 0.05))
+                                      IntegralSlidingModeGains(0.2, 0.4, 0.1, 0.002, 0.05))
     d, rot0, h, T = np.array([2e-3, -1e-3, 5e-4]), np.array([1.0, -0.5, 0.4]), 0.1, 80.0
     ctl, plant = _fmu_run(fmu_dir, version, law, T, d, rot0, h)
     log, res = _python_run(law, T, d, rot0, h)
     n = int(round(T / h))
     tau_py = np.array(log.tau[:n])
-    assert np.max(np.linalg.norm(ctl["zeta"], axis=1)) == pytest.approx(0.02, rel=1e-12)  # the ball binds
+    assert max(law.integral_norm(z) for z in ctl["z"]) == pytest.approx(0.002, rel=1e-12)  # the ball binds
     clipped_fmu = np.max(np.abs(ctl["tau"][:n]), axis=1) >= 0.05
     assert np.any(clipped_fmu) and not np.all(clipped_fmu)
     np.testing.assert_array_equal(clipped_fmu, np.max(np.abs(tau_py), axis=1) >= 0.05)
     # ζ does not move across a sample at the limit (conditional integration)
     frozen = np.nonzero(clipped_fmu)[0]
-    np.testing.assert_array_equal(ctl["zeta"][frozen + 1], ctl["zeta"][frozen])
+    np.testing.assert_array_equal(ctl["z"][frozen + 1], ctl["z"][frozen])
     assert np.max(np.abs(ctl["tau"][:n] - tau_py)) <= 1e-8 * np.max(np.abs(tau_py))
-    np.testing.assert_allclose(ctl["zeta"][n], res["controller_state"][-1], rtol=1e-8, atol=1e-14)
+    np.testing.assert_allclose(ctl["z"][n], res["controller_state"][-1], rtol=1e-8, atol=1e-14)
     np.testing.assert_allclose(plant["R"][n], res["R"][-1], rtol=0, atol=1e-10)

@@ -24,7 +24,7 @@ def test_poles_with_the_integral_state_match_the_closed_form(gains):
     kit = registry.get("rotor")
     spec = load_spec("rotor_slew", over)
     law = kit.integral_law(spec)
-    assert law.gains.k_i == (lam / 4 if ki is None else ki)
+    assert law.gains.k_i == (ks / 4 if ki is None else ki)
     jac = jacobian(law)
     assert jac["smooth"] and jac["A"].shape == (3, 3)
     S = law.system
@@ -36,7 +36,7 @@ def test_poles_with_the_integral_state_match_the_closed_form(gains):
     assert case["measured_rate"] == pytest.approx(float(np.min(-cf.real)), rel=1e-8)
 
 
-@pytest.mark.parametrize("over", [["plant.tau_max=0.01", "controller.integral_limit=0.03", "run.t_end=8.0"],
+@pytest.mark.parametrize("over", [["plant.tau_max=0.01", "controller.integral_limit=0.01", "run.t_end=8.0"],
                                   ["reference.kind=hold", "reference.theta=2.5", "initial.theta0=-2.9",
                                    "run.t_end=6.0"]], ids=["saturated_ball", "hold_across_pi"])
 def test_closed_loop_rotor_ismc_fmu_equals_python(fmu_dir, over):
@@ -55,6 +55,6 @@ def test_closed_loop_rotor_ismc_fmu_equals_python(fmu_dir, over):
     print(f"rotor ISMC closed loop {over}:", {k: f"{v:.2g}" for k, v in dev.items()})
     assert max(dev.values()) < LOOP_RTOL, dev
     assert np.any(np.asarray(py["controller_state"]) != 0)
-    if "controller.integral_limit=0.03" in over:
-        assert np.max(np.abs(py["controller_state"])) == pytest.approx(0.03, rel=1e-12)
+    if "controller.integral_limit=0.01" in over:
+        assert np.max(np.abs(py["controller_state"])) == pytest.approx(0.01, rel=1e-12)
         assert np.max(np.abs(py["tau"])) == pytest.approx(0.01, rel=1e-15)

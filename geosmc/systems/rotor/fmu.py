@@ -108,8 +108,8 @@ def simulate_fmu(spec, fmu_dir, loop: str = "auto", *, sim=None, n_out="spec", s
     series = {name: np.asarray(s[f"{ctl.get(m, m)}.{name}"], float) for m, names in SERIES.items() for name in names}
     for (m, var), name in COLUMN.items():
         series[name] = np.asarray(s[f"{ctl.get(m, m)}.{var}"], float).reshape(-1, 1)
-    if models[1] == INTEGRAL_FMU:  # the integral ζ, as the Python run's controller_state
-        series["controller_state"] = np.asarray(s[f"{INTEGRAL_FMU}.zeta"], float).reshape(-1, 1)
+    if models[1] == INTEGRAL_FMU:  # the integral z, as the Python run's controller_state
+        series["controller_state"] = np.asarray(s[f"{INTEGRAL_FMU}.z"], float).reshape(-1, 1)
     series["R"] = np.array([rotation_z(rotation(t)).reshape(9) for t in series["theta"]])
     ref = MODELS[0]
     series.update(reference_series(s[f"{ref}.theta_d"], s[f"{ref}.omega_d"], s[f"{ref}.omega_d_dot"]))

@@ -63,7 +63,7 @@ class RotorKit(SystemKit):
                  "tau_max": (nonnegative(), d["plant"]["tau_max"])}
         rates = {"lambda": (positive(), d["controller"]["lambda"]), "k_s": (positive(), d["controller"]["k_s"])}
         controllers = {"geometric_smc": dict(rates),
-                       # the integral law (docs/integral_smc.md): k_i 1/s (None = λ/4), integral_limit rad (0 = none)
+                       # the integral law (docs/integral_smc.md): k_i 1/s (None = k_s/4), integral_limit rad (0 = none)
                        "integral_smc": {**rates, "k_i": (positive(), None), "integral_limit": (nonnegative(), 0.1)}}
         references = {"slew": {"angle": (real(), d["reference"]["angle"]), "t0": (real(), d["reference"]["t0"]),
                                "T": (positive(), d["reference"]["T"])},
@@ -131,13 +131,13 @@ class RotorKit(SystemKit):
 
     @staticmethod
     def integral_law(spec, plant=None):
-        """The integral_smc law (geosmc.control.integral_sliding_mode) on SO2LogController; k_i absent: λ/4."""
+        """The integral_smc law (geosmc.control.integral_sliding_mode) on SO2LogController; k_i absent: k_s/4."""
         from ...control import IntegralSlidingModeGains, IntegralSlidingModeTracking
         from ...control.integral_sliding_mode import default_k_i
         from .so2 import SO2LogController
 
         c = spec["controller"]
-        k_i = default_k_i(c["lambda"]) if c.get("k_i") is None else c["k_i"]
+        k_i = default_k_i(c["k_s"]) if c.get("k_i") is None else c["k_i"]
         return IntegralSlidingModeTracking(plant or RotorKit.plant(spec), SO2LogController(),
                                            IntegralSlidingModeGains(c["lambda"], c["k_s"], k_i, c["integral_limit"],
                                                                     spec["plant"]["tau_max"]))
@@ -237,7 +237,7 @@ class RotorKit(SystemKit):
             law = self.integral_law(spec)
             S = law.system
             case = integral_case(law, spec.name, [float(S.A()[0, 0])], [float(S.M()[0, 0])], jacobian=jacobian,
-                                 states="θ_e = log g_e, φ̇, ζ (integral); reference at rest, p = 0")
+                                 states="θ_e = log g_e, φ̇, z = ∫(ξ_e + λθ_e) dt; reference at rest, p = 0")
             case["system"] = self.name
             return case
         from .analysis import analysis_case

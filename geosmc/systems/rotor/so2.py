@@ -152,11 +152,6 @@ class SO2LogController(KinematicController):
         return math.pi - abs(SO2.angle(g)) <= tol
 
     @staticmethod
-    def hessian_at_identity() -> np.ndarray:
-        """Hess V(e) = ½ (dV = sin(θ/2) = θ/2 + O(θ³)): the integral law's metric (geosmc.control.integral_sliding_mode)."""
-        return np.array([[0.5]])
-
-    @staticmethod
     def y_analytic(theta: float) -> float:
         """y along the flow: θ sin(θ/2) / (4 sin²(θ/4)); 2 at θ → 0."""
         theta = abs(theta)

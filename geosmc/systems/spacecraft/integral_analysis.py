@@ -1,10 +1,10 @@
 """The report case of an ``integral_smc`` law (docs/integral_smc.md): the closed loop with the integral state,
-linearized at the identity by python-control (geosmc.baselines.linear.jacobian: x = log R_e, δω and the integral ζ),
+linearized at the identity by python-control (geosmc.baselines.linear.jacobian: x = log R_e, δω and the integral z),
 the closed-form per-axis poles, a quadratic Lyapunov certificate and the verdict.
 
 Closed form (a diagonal model inertia, A = diag(a), 𝕄 = diag(m); derivation in docs/integral_smc.md), per axis:
-    s³ + (λ + k_s) s² + (λk_s + a²/(2m) + λk_i) s + λk_i k_s = 0,
-Hurwitz for every λ, k_s, k_i > 0 (Routh–Hurwitz: (λ + k_s)(λk_s + a²/(2m) + λk_i) − λk_ik_s > 0 term by term).
+    (s + λ)(s² + k_s s + k_s k_i) + (a²/(2m)) s = s³ + (λ + k_s) s² + (λk_s + k_sk_i + a²/(2m)) s + λk_sk_i = 0,
+Hurwitz for every λ, k_s, k_i > 0 (Routh–Hurwitz: (λ + k_s)(λk_s + k_sk_i + a²/(2m)) − λk_sk_i > 0 term by term).
 Certificate: P = lyap(Aᵀ, I) (AᵀP + PA = −I) positive definite, and the largest α for which A + αI still has one
 (analysis.linear.certified_rate): V = δxᵀPδx decays at 2α, the state at α.
 """
@@ -19,17 +19,17 @@ def closed_form_poles(A_diag, M_diag, lambda_: float, k_s: float, k_i: float) ->
     """The 3n roots of the per-axis cubics (a = A_diag[i], m = M_diag[i])."""
     out = []
     for a, m in zip(np.atleast_1d(A_diag), np.atleast_1d(M_diag)):
-        out += list(np.roots([1.0, lambda_ + k_s, lambda_ * k_s + a * a / (2.0 * m) + lambda_ * k_i,
-                              lambda_ * k_i * k_s]))
+        out += list(np.roots([1.0, lambda_ + k_s, lambda_ * k_s + k_s * k_i + a * a / (2.0 * m),
+                              lambda_ * k_s * k_i]))
     return np.array(out, complex)
 
 
 def routh_hurwitz(A_diag, M_diag, lambda_: float, k_s: float, k_i: float) -> list:
     """Per axis (a₂a₁ − a₀, and a₂, a₁, a₀ > 0) of the cubic: the margin a₂a₁ − a₀ = (λ + k_s)(λk_s + a²/(2m)) +
-    λ²k_i > 0."""
+    k_s²k_i > 0."""
     rows = []
     for a, m in zip(np.atleast_1d(A_diag), np.atleast_1d(M_diag)):
-        a2, a1, a0 = lambda_ + k_s, lambda_ * k_s + a * a / (2.0 * m) + lambda_ * k_i, lambda_ * k_i * k_s
+        a2, a1, a0 = lambda_ + k_s, lambda_ * k_s + k_s * k_i + a * a / (2.0 * m), lambda_ * k_s * k_i
         rows.append({"a2": a2, "a1": a1, "a0": a0, "a2a1_minus_a0": a2 * a1 - a0})
     return rows
 
@@ -69,11 +69,12 @@ def integral_case(law, label: str, A_diag=None, M_diag=None, jacobian=None, stat
     cert = lyapunov_certificate(A)
     case = {"label": label, "controller": "integral_smc",
             "gains": {"lambda": g.lambda_, "k_s": g.k_s, "k_i": g.k_i, "integral_limit": g.integral_limit},
-            "states": states or "x = log R_e, δω = Ω, ζ (integral); R_d = I, p = 0",
+            "states": states or "x = log R_e, δω = Ω, z = ∫(ξ_e + λ log R_e) dt; R_d = I, p = 0",
             "poles": [[float(p.real), float(p.imag)] for p in poles[np.argsort(-poles.real)]],
             "measured_rate": measured, "jacobian_relative_spread": jac["relative_spread"],
             "certificate": cert, "bound_state_rate": cert["certified_rate"],
-            "lyapunov_W_I": "V_G + (λ/(2k_i)) ζᵀHζ + ½𝕄(ς,ς): dW_I/dt = −λ⟨dV, ξ_u⟩ − k_s𝕄(ς,ς) ≤ 0 exactly "
+            "lyapunov_W_I": "V_G + ½𝕄(ς,ς) + ½k_sk_i𝕄(ς_z,ς_z), ς_z = −A†z: dW_I/dt = −λ⟨dV, ξ_u⟩ − k_s𝕄(ς,ς) "
+                            "≤ 0 exactly "
                             "(unsaturated; LaSalle), docs/integral_smc.md"}
     ok = jac["smooth"] and cert["positive_definite"] and measured > 0
     reason = "python-control linearization with the integral state; quadratic Lyapunov certificate P = lyap(Aᵀ, I)"

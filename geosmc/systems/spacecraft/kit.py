@@ -119,6 +119,9 @@ class SpacecraftKit(FolderCampaign, SystemKit):
             "mrp_pid": lambda S, a, b, tau_max, ctx: MRPFeedback(S, _rule.mrp_pid_gains(S.J, a, b, tau_max)),
             "quaternion_smc": lambda S, a, b, tau_max, ctx: QuaternionSlidingMode(
                 S, _rule.quaternion_smc_gains(S.J, a, b, tau_max)),
+            # the integral law with the spec's own λ, k_s (not a matched rate) and its defaults k_i = k_s/4,
+            # integral_limit = schema.INTEGRAL_KEYS' (docs/integral_smc.md)
+            "integral_smc": lambda S, a, b, tau_max, ctx: _integral_smc(S, ctx["geometric"], tau_max),
         }
 
     @property
@@ -147,7 +150,7 @@ class SpacecraftKit(FolderCampaign, SystemKit):
 
         geo = self.build_law(model, geometric, tau_max)
         alpha, beta = rule.spacecraft_budget(geo)
-        return geo, alpha, beta, {}
+        return geo, alpha, beta, {"geometric": dict(geometric)}
 
     def simulate_continuous(self, spec):
         from ...scenarios.spacecraft import _continuous
@@ -165,7 +168,7 @@ class SpacecraftKit(FolderCampaign, SystemKit):
             if spec["controller"].get("J") is not None:
                 gains["J"], src = spec["controller"]["J"], dict(src, J="spec")
             return {"kind": "integral_smc", "fmu": S.INTEGRAL_FMU, "gains": gains, "gain_source": src,
-                    "rule": {"k_i": "lambda/4 when absent (critically damped kinematic PI)"}}
+                    "rule": {"k_i": "k_s/4 when absent (critically damped PI reaching law)"}}
         return controller_info(spec)
 
     def run_meta(self, spec, res):
@@ -299,6 +302,18 @@ class SpacecraftKit(FolderCampaign, SystemKit):
 
     def fmu_chart(self, spec):
         return _SpacecraftChart()
+
+
+def _integral_smc(S, geometric: dict, tau_max: float):
+    """compare's integral_smc on the model ``S``: the geometric law's λ, k_s, k_i = k_s/4, the default integral limit."""
+    from ...control import IntegralSlidingModeGains, IntegralSlidingModeTracking
+    from ...control.integral_sliding_mode import default_k_i
+    from ...kinematic import SO3LogController
+    from .schema import INTEGRAL_KEYS
+
+    lam, k_s = geometric["lambda"], geometric["k_s"]
+    return IntegralSlidingModeTracking(S, SO3LogController(), IntegralSlidingModeGains(
+        lam, k_s, default_k_i(k_s), INTEGRAL_KEYS["integral_limit"][1], tau_max))
 
 
 class _SpacecraftChart:

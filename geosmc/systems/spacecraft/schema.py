@@ -12,8 +12,8 @@ Tables and keys (SI units):
 - ``[controller]`` ``kind = "geometric_smc"``, ``lambda`` (1/s, > 0), ``k_s`` (1/s, > 0), ``J`` (optional: the law's
   model of the hub inertia, SPD; absent = ``plant.J``, another value is a model mismatch) | ``"integral_smc"``
   (the integral law of docs/integral_smc.md, FMU SpacecraftISMC): the same keys plus ``k_i`` (1/s, > 0; absent =
-  λ/4, the critically damped kinematic PI) and ``integral_limit`` (rad, ≥ 0, 0 = no bound: the anti-windup ball
-  ‖ζ‖ ≤ integral_limit of the integral state) | a baseline,
+  k_s/4, the critically damped PI reaching law) and ``integral_limit`` (rad, ≥ 0, 0 = no bound: the anti-windup ball
+  ‖z‖_N ≤ integral_limit of the integral state z = ∫(ξ_e + λ log R_e) dt) | a baseline,
   ``"mrp_pd"``, ``"mrp_pid"``, ``"quaternion_smc"``: the same keys plus the law's gains (``K``, ``P``, ``K_I``,
   ``integral_limit``; ``k``, ``G``, ``epsilon``), each derived by compare's rule when absent (geosmc.spec.baselines)
 - ``[reference]`` ``kind = "slew"`` (``axis``, ``angle`` rad, ``t0`` s, ``T`` s > 0) | ``"track"`` (``amp`` rad,
@@ -61,7 +61,7 @@ _RATES = {"lambda": (positive(), _SLEW["controller"]["lambda"]),
           "J": (spd3(), None)}
 # geometric_smc, integral_smc, then the baselines (geosmc.spec.baselines: their gains, or compare's rule from
 # lambda, k_s)
-INTEGRAL_KEYS = {"k_i": (positive(), None),  # 1/s; None = λ/4 (geosmc.control.integral_sliding_mode.default_k_i)
+INTEGRAL_KEYS = {"k_i": (positive(), None),  # 1/s; None = k_s/4 (geosmc.control.integral_sliding_mode.default_k_i)
                  "integral_limit": (nonnegative(), 0.1)}  # rad (the largest static offset the integral absorbs)
 CONTROLLERS = {"geometric_smc": dict(_RATES), "integral_smc": {**_RATES, **INTEGRAL_KEYS},
                **_baselines.schemas(_baselines.SPACECRAFT, _RATES)}
@@ -225,14 +225,14 @@ def environment(spec) -> dict:
 
 
 def integral_gains(spec):
-    """The IntegralSlidingModeGains of an integral_smc spec (k_i absent: λ/4) and which key came from where."""
+    """The IntegralSlidingModeGains of an integral_smc spec (k_i absent: k_s/4) and which key came from where."""
     from ...control import IntegralSlidingModeGains
     from ...control.integral_sliding_mode import default_k_i
 
     c = spec["controller"]
     k_i = c.get("k_i")
     src = {"lambda": "spec", "k_s": "spec", "k_i": "spec" if k_i is not None else "rule", "integral_limit": "spec"}
-    g = IntegralSlidingModeGains(c["lambda"], c["k_s"], default_k_i(c["lambda"]) if k_i is None else k_i,
+    g = IntegralSlidingModeGains(c["lambda"], c["k_s"], default_k_i(c["k_s"]) if k_i is None else k_i,
                                  c["integral_limit"], spec["plant"]["tau_max"])
     return g, src
 
