@@ -78,12 +78,14 @@ def _with_baseline(spec, P: dict) -> dict:
 
 
 def models_of(spec) -> dict:
-    """role -> model of the spec's loop (a baseline controller.kind: its controller FMU)."""
+    """role -> model of the spec's loop (a baseline controller.kind: its controller FMU; another kind of the kit's
+    own with an FMU of its own, e.g. integral_smc: the one its kit's ``controller_info`` names)."""
     from ..spec.baselines import FMU
     from ..systems import kit
 
-    return dict(kit.get(spec.kind).fmu_roles, **({"controller": FMU[spec["controller"]["kind"]]}
-                                      if spec["controller"]["kind"] in FMU else {}))
+    k, kind = kit.get(spec.kind), spec["controller"]["kind"]
+    own = FMU.get(kind) or k.controller_info(spec).get("fmu") or k.fmu_roles["controller"]
+    return dict(k.fmu_roles, controller=own)
 
 
 def loop_of(spec, fmu_dir) -> Loop:

@@ -268,9 +268,15 @@ class SpacecraftKit(FolderCampaign, SystemKit):
     def fmu_parameters(self, spec, complete=False):
         from ...cosim.scenarios import spacecraft_parameters
 
-        kw = self._schema().runner_kwargs(spec)
+        S = self._schema()
+        kw = S.runner_kwargs(spec)
         kw.pop("t_end"), kw.pop("n_out")
-        return spacecraft_parameters(**kw, h_int=spec["run"]["h_int"])
+        P = spacecraft_parameters(**kw, h_int=spec["run"]["h_int"])
+        if spec["controller"]["kind"] == "integral_smc":  # SpacecraftISMC in SpacecraftSMC's place
+            from ...cosim.scenarios import swap_controller
+
+            P = swap_controller(P, "SpacecraftSMC", S.integral_fmu_parameters(S.integral_law(spec)))[1]
+        return P
 
     def cosim(self, fmu_dir, controller=None, sensor=False, loop="auto"):
         from ...cosim.scenarios import spacecraft_cosim
