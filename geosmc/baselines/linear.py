@@ -69,10 +69,17 @@ def unicycle_field(law, nu: float):
 
 def generic_field(law):
     """The closed loop at rest in the chart of geosmc.analysis.generic_linear (z = log g_e, ṙ; shape and momentum
-    held at 0); the torque-disturbance input is not modelled there (zero columns of B)."""
+    held at 0; a law's controller state appended, analysis.integral_linear); the torque-disturbance input is not
+    modelled there (zero columns of B)."""
     from ..analysis.generic_linear import _closed_loop_rhs
 
     S = law.system
+    init = getattr(law, "initial_controller_state", None)
+    if init is not None and init() is not None:  # e.g. the integral SMC's z
+        from ..analysis.integral_linear import field
+
+        f, N = field(law)
+        return (lambda t, x, u, params=None: f(t, x)), N, S.shape_dim
     rhs, n, m = _closed_loop_rhs(law, np.zeros(S.shape_dim), np.zeros(S.momentum_dim))
     return (lambda t, x, u, params=None: rhs(x)[0]), n + m, m
 

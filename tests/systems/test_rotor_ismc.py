@@ -58,3 +58,16 @@ def test_closed_loop_rotor_ismc_fmu_equals_python(fmu_dir, over):
     if "controller.integral_limit=0.01" in over:
         assert np.max(np.abs(py["controller_state"])) == pytest.approx(0.01, rel=1e-12)
         assert np.max(np.abs(py["tau"])) == pytest.approx(0.01, rel=1e-15)
+
+
+def test_compare_linearization_includes_the_integral_state():
+    """geosmc.baselines.linear.jacobian (compare's "lin. rate") of the rotor's integral law has the integral state:
+    3 poles, those of the closed form."""
+    from geosmc.baselines.linear import jacobian
+
+    law = registry.get("rotor").integral_law(load_spec("rotor_slew", ["controller.kind=integral_smc"]))
+    j = jacobian(law, nu=0.0)
+    S, g = law.system, law.gains
+    cf = np.sort_complex(closed_form_poles([S.A()[0, 0]], [S.M()[0, 0]], g.lambda_, g.k_s, g.k_i))
+    assert j["smooth"] and j["A"].shape == (3, 3)
+    np.testing.assert_allclose(np.sort_complex(j["poles"]), cf, rtol=1e-8)
