@@ -175,3 +175,19 @@ def test_constant_disturbance_final_error_python_below_1e_6():
     static = math.sqrt(2) * np.linalg.norm(np.array([2e-5, -1e-5, 1.5e-5]) / np.array([900, 800, 600]) / 0.02)
     assert e_g == pytest.approx(static, rel=2e-2)
     assert e_i < 1e-3 * e_g
+
+
+def test_report_case_and_check_for_an_integral_spec():
+    """`geosmc report SPEC --check --min-rate R` for a spec with integral_smc: the case has the poles with the
+    integral state (9 for the spacecraft), the closed form, the certificate and verdict holds; --min-rate between the
+    integral law's rate and the geometric law's fails it (the integral costs local rate, docs §3)."""
+    from analysis.spec_cases import case_from_spec, check_cases
+    from geosmc.spec import load_spec
+
+    spec = load_spec("spacecraft_slew", ["controller.kind=integral_smc"])
+    case = case_from_spec(spec)
+    assert len(case["poles"]) == 9 and case["verdict"] == "holds"
+    assert case["closed_form_max_relative_difference"] < 1e-8 and case["certificate"]["positive_definite"]
+    assert check_cases([case], min_rate=0.008) == []
+    fails = check_cases([case], min_rate=0.0095)
+    assert len(fails) == 1 and "< --min-rate 0.0095" in fails[0]
