@@ -169,7 +169,12 @@ def test_constant_disturbance_final_error_python_below_1e_6():
               environment={"tau_dist": [2e-5, -1e-5, 1.5e-5]}, n_out=31)
     law = IntegralSlidingModeTracking(Spacecraft(), SO3LogController(),
                                       IntegralSlidingModeGains(0.1, 0.2, default_k_i(0.2), 0.1, 0.2))
-    e_i = spacecraft_python(law=law, **kw)["pose_error_fro"][-1]
+    res = spacecraft_python(law=law, **kw)
+    e_i = res["pose_error_fro"][-1]
+    # the integral holds the disturbance: z* = d/(J k_s k_i) per axis (docs §4)
+    d = np.array([2e-5, -1e-5, 1.5e-5])
+    np.testing.assert_allclose(res["controller_state"][-1], d / np.array([900.0, 800.0, 600.0]) / (0.2 * 0.05),
+                               rtol=1e-4)
     e_g = spacecraft_python(lambda_=0.1, k_s=0.2, **kw)["pose_error_fro"][-1]
     assert e_i <= 1e-6
     static = math.sqrt(2) * np.linalg.norm(np.array([2e-5, -1e-5, 1.5e-5]) / np.array([900, 800, 600]) / 0.02)

@@ -159,7 +159,7 @@ def test_closed_loop_fmu_matches_python_step_by_step(fmu_dir, version):
     saturates the 0.05 N m wheels (the integral is frozen there), a ball ℓ = 0.002 rad that binds, a constant body
     torque: per-step torques, ζ and the attitude of the co-simulation equal the Python run's. The samples clipped
     at τ_max (where the integral is frozen) are the same in both; elsewhere the torques agree to 1e-8 of the peak:
-    measured 4.4e-9, at the first unsaturated sample after the saturated slew, where a round-off difference of the
+    measured 4.2e-9, at the first unsaturated sample after the saturated slew, where a round-off difference of the
     two algebraic forms of ς (FMU −A⁻¹(Ω_e + λ(x + ζ)), Python ṙ − A†(…), ‖A†‖ = (J + J_s)/J_s ≈ 127 here) is
     carried through the clipped segment."""
     J = np.diag([10.0, 12.0, 8.0])
