@@ -5,7 +5,6 @@ geosmc compare's FMU backend (its own wiring and gains; nominal plant)."""
 import math
 
 import numpy as np
-import pytest
 
 from geosmc.campaign import controllers as ctl
 from geosmc.campaign.running import run_sample

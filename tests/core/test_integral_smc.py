@@ -73,9 +73,9 @@ def test_W_I_rate_identity_by_finite_differences_along_the_closed_loop():
     law = _law(np.diag([10.0, 20.0, 30.0]), 0.5, 1.0, 0.3, Js=[1.0, 1.5, 2.0])
     S = law.system
     for _ in range(5):
-        Rd0, w, a = SO3.exp(rng.normal(size=3)), rng.normal(size=3) * 0.1, rng.normal(size=3) * 0.01
+        Rd0, w = SO3.exp(rng.normal(size=3)), rng.normal(size=3) * 0.1
 
-        def ref(t):  # R_d(t) = R_d0 exp(t w + t²/2 a) is not a body-rate trajectory; use constant rate w instead
+        def ref(t):  # a reference turning at the constant body rate w: R_d(t) = R_d0 exp(t w), ξ_d = w, ξ̇_d = 0
             return Reference(Rd0 @ SO3.exp(t * w), w, np.zeros(3))
 
         cl = ClosedLoop(law, ref)

@@ -3,7 +3,6 @@ IntegralSlidingModeTracking: outputs at random points (z = 0), the discrete inte
 Exchange's refusal of k_i > 0, bad parameters, and the closed loop (AttitudeReference → SpacecraftISMC ⇄
 Spacecraft3RW, FMI 2.0 and 3.0) step by step against the Python sampled-data run with a constant disturbance, the
 torque clip (conditional integration) and the anti-windup ball binding."""
-import math
 import os
 
 import numpy as np

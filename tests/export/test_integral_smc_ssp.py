@@ -3,7 +3,6 @@ spec's k_i and integral_limit in the parameter set, run by libcosim equal to the
 order, as tests/export/test_importers.py does for the paper's loops."""
 import zipfile
 
-import numpy as np
 import pytest
 from importers import require
 
