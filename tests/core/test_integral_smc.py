@@ -196,3 +196,13 @@ def test_report_case_and_check_for_an_integral_spec():
     assert check_cases([case], min_rate=0.008) == []
     fails = check_cases([case], min_rate=0.0095)
     assert len(fails) == 1 and "< --min-rate 0.0095" in fails[0]
+
+
+def test_continuous_run_of_integral_smc_is_refused_naming_the_reason():
+    from geosmc.spec import load_spec
+    from geosmc.systems import kit
+    from geosmc.systems.kit import KitError
+
+    spec = load_spec("spacecraft_slew", ["controller.kind=integral_smc", "run.backend=python"])
+    with pytest.raises(KitError, match="sampled-data state"):
+        kit.get("spacecraft").simulate_continuous(spec)

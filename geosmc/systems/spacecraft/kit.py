@@ -153,7 +153,12 @@ class SpacecraftKit(FolderCampaign, SystemKit):
         return geo, alpha, beta, {"geometric": dict(geometric)}
 
     def simulate_continuous(self, spec):
+        from ..kit import KitError
         from ...scenarios.spacecraft import _continuous
+
+        if spec["controller"]["kind"] == "integral_smc":
+            raise KitError("--sample-time 0 (continuous law): integral_smc's integral z is a sampled-data state "
+                           "advanced once per run.h (as in its FMU); run it with run.h > 0")
 
         return _continuous(spec)
 
