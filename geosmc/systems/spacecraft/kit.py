@@ -83,6 +83,8 @@ class SpacecraftKit(FolderCampaign, SystemKit):
         c = spec["controller"]
         if baselines.is_baseline(c["kind"]):
             law = baselines.controller_law(spec)[0]
+        elif c["kind"] == "integral_smc":
+            law = S.integral_law(spec, S.controller_model(spec) or plant)
         else:
             model = S.controller_model(spec) or plant
             law = self.build_law(model, c, spec["plant"]["tau_max"])
@@ -120,6 +122,9 @@ class SpacecraftKit(FolderCampaign, SystemKit):
             "mrp_pid": lambda S, a, b, tau_max, ctx: MRPFeedback(S, _rule.mrp_pid_gains(S.J, a, b, tau_max)),
             "quaternion_smc": lambda S, a, b, tau_max, ctx: QuaternionSlidingMode(
                 S, _rule.quaternion_smc_gains(S.J, a, b, tau_max)),
+            # the integral law with the spec's own λ, k_s (not a matched rate) and its defaults k_i = k_s/4,
+            # integral_limit = schema.INTEGRAL_KEYS' (docs/integral_smc.md)
+            "integral_smc": lambda S, a, b, tau_max, ctx: _integral_smc(S, ctx["geometric"], tau_max),
         }
 
     @property
@@ -150,16 +155,29 @@ class SpacecraftKit(FolderCampaign, SystemKit):
 
         geo = self.build_law(model, geometric, tau_max)
         alpha, beta = rule.spacecraft_budget(geo)
-        return geo, alpha, beta, {}
+        return geo, alpha, beta, {"geometric": dict(geometric)}
 
     def simulate_continuous(self, spec):
+        from ..kit import KitError
         from .scenario import continuous
 
+        if spec["controller"]["kind"] == "integral_smc":
+            raise KitError("--sample-time 0 (continuous law): integral_smc's integral z is a sampled-data state "
+                           "advanced once per run.h (as in its FMU); run it with run.h > 0")
         return continuous(spec)
 
     def controller_info(self, spec):
         from ...spec.baselines import controller_info
 
+        if spec["controller"]["kind"] == "integral_smc":
+            S = self._schema()
+            g, src = S.integral_gains(spec)
+            gains = {"lambda": g.lambda_, "k_s": g.k_s, "k_i": g.k_i, "integral_limit": g.integral_limit,
+                     "tau_max": g.tau_max}
+            if spec["controller"].get("J") is not None:
+                gains["J"], src = spec["controller"]["J"], dict(src, J="spec")
+            return {"kind": "integral_smc", "fmu": S.INTEGRAL_FMU, "gains": gains, "gain_source": src,
+                    "rule": {"k_i": "k_s/4 when absent (critically damped PI reaching law)"}}
         return controller_info(spec)
 
     def run_meta(self, spec, res):
@@ -172,6 +190,10 @@ class SpacecraftKit(FolderCampaign, SystemKit):
         from ...analysis.cases import analyze_spacecraft
 
         p, c = spec["plant"], spec["controller"]
+        if c["kind"] == "integral_smc":  # the loop with the integral state (docs/integral_smc.md)
+            from .integral_analysis import spacecraft_integral_case
+
+            return spacecraft_integral_case(spec)
         return analyze_spacecraft(np.asarray(p["J"]), np.asarray(p["Js"]), lambda_=c["lambda"], k_s=c["k_s"],
                                   label=spec.name)
 
@@ -181,8 +203,10 @@ class SpacecraftKit(FolderCampaign, SystemKit):
         import numpy as np
 
         from ...baselines import MRPFeedback, QuaternionSlidingMode
-        from ...control import SlidingModeTracking
+        from ...control import IntegralSlidingModeTracking, SlidingModeTracking
 
+        if isinstance(law, IntegralSlidingModeTracking):
+            return self._schema().integral_fmu_parameters(law)
         S = law.system  # the controller's model of the plant
         base = {"J": S.J.reshape(9), "Js": list(S.Js), "tau_max": law.gains.tau_max}
         if isinstance(law, SlidingModeTracking):
@@ -209,7 +233,13 @@ class SpacecraftKit(FolderCampaign, SystemKit):
         from .fmu import spacecraft_parameters
         from .problem import SpacecraftProblem
 
-        return spacecraft_parameters(spec["run"]["h"], problem=SpacecraftProblem.from_spec(spec))
+        S = self._schema()
+        P = spacecraft_parameters(spec["run"]["h"], problem=SpacecraftProblem.from_spec(spec))
+        if spec["controller"]["kind"] == "integral_smc":  # SpacecraftISMC in SpacecraftSMC's place
+            from ...cosim.loops import swap_controller
+
+            P = swap_controller(P, "SpacecraftSMC", S.integral_fmu_parameters(S.integral_law(spec)))[1]
+        return P
 
     def cosim(self, fmu_dir, controller=None, sensor=False, loop="auto"):
         from .fmu import spacecraft_cosim
@@ -241,6 +271,18 @@ class SpacecraftKit(FolderCampaign, SystemKit):
 
     def fmu_chart(self, spec):
         return _SpacecraftChart()
+
+
+def _integral_smc(S, geometric: dict, tau_max: float):
+    """compare's integral_smc on the model ``S``: the geometric law's λ, k_s, k_i = k_s/4, the default integral limit."""
+    from ...control import IntegralSlidingModeGains, IntegralSlidingModeTracking
+    from ...control.integral_sliding_mode import default_k_i
+    from ...kinematic import SO3LogController
+    from .schema import INTEGRAL_KEYS
+
+    lam, k_s = geometric["lambda"], geometric["k_s"]
+    return IntegralSlidingModeTracking(S, SO3LogController(), IntegralSlidingModeGains(
+        lam, k_s, default_k_i(k_s), INTEGRAL_KEYS["integral_limit"][1], tau_max))
 
 
 class _SpacecraftChart:
