@@ -27,7 +27,7 @@ import importlib
 from ._version import __version__
 
 _EXPORTS = {
-    "load_spec": "spec", "simulate_spec": "spec", "Spec": "spec", "SpecError": "spec", "builtin_names": "spec",
+    "load_spec": "spec", "simulate_spec": "route", "Spec": "spec", "SpecError": "spec", "builtin_names": "spec",
     "SO3": "lie", "SE2": "lie", "Rn": "lie",
     "Spacecraft": "systems", "Unicycle": "systems", "ArmTestbed": "systems",
     "SO3LogController": "kinematic", "SE2LogController": "kinematic", "RnLinearController": "kinematic",
@@ -72,7 +72,7 @@ def simulate(spec, backend=None, *, overrides=(), fmu_dir=None, progress: bool =
         Time ``t`` (s) and series ``pose_error_fro``, ``xi_e_norm``, ``varsigma_norm``, ``tau_norm`` (N m),
         ``V_G``, ``W``, ``tau`` and the plant states (SI units); ``meta["spec"]`` is the resolved spec.
     """
-    from .spec import simulate_spec
+    from .route import simulate_spec
 
     return simulate_spec(spec, backend, overrides=overrides, fmu_dir=fmu_dir, progress=progress, **kw)
 

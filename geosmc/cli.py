@@ -98,7 +98,7 @@ def _fmu_names(spec) -> tuple:
 
 
 def _fmu_dir(args) -> Path:
-    from .spec.run import default_fmu_dir
+    from .fmus.location import default_fmu_dir
 
     return Path(args.fmu_dir) if getattr(args, "fmu_dir", None) else default_fmu_dir()
 
@@ -136,7 +136,7 @@ def _check_window(spec, fraction: float):
 
 def _simulate_spec(spec, args, *, compare: bool, check_fraction: float | None = None):
     """(result, python twin or None) of a spec; check_fraction: the twin runs only that first part of the run."""
-    from .spec import simulate_spec
+    from .route import simulate_spec
 
     fmu_dir = _fmu_dir(args)
     if spec["run"]["backend"] == "fmu":

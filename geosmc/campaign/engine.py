@@ -175,7 +175,7 @@ def run_campaign(spec, samples: int, out, *, seed: int = 0, workers: int | None 
         The campaign would not finish in a day here (one sample's measured cost × samples / workers), unless
         ``force``.
     """
-    from ..spec.run import default_fmu_dir
+    from ..fmus.location import default_fmu_dir
 
     if not spec.data.get("campaign"):
         raise ValueError(f"spec {spec.name!r} has no [campaign] table (add one, or --set campaign.KEY=VALUE)")

@@ -57,8 +57,21 @@ def default_k_i(k_s: float) -> float:
 
 @dataclass(frozen=True)
 class IntegralSlidingModeGains:
-    """λ (lambda_, 1/s), k_s (1/s), k_i (1/s, > 0: the integral gain), integral_limit (rad, ≥ 0; 0 = no bound),
-    tau_max (N m, 0 = no saturation)."""
+    """The integral geometric SMC's gains.
+
+    Parameters
+    ----------
+    lambda_ : float
+        λ, the kinematic gain (1/s, > 0).
+    k_s : float
+        The reaching gain (1/s, > 0).
+    k_i : float
+        The integral gain (1/s, > 0; default rule k_s/4, ``default_k_i``).
+    integral_limit : float
+        Anti-windup bound on the integral z (rad, ≥ 0; 0 = no bound).
+    tau_max : float
+        Torque saturation (N m, 0 = none).
+    """
 
     lambda_: float
     k_s: float
@@ -76,8 +89,22 @@ class IntegralSlidingModeGains:
 
 class IntegralSlidingModeTracking:
     """τ = law(g, r, ṙ, p, reference) with the integral z ∈ 𝔤 as a sampled-data controller state (module
-    docstring). ``system`` an unconstrained ConstantReducedSystem with invertible A, ``kin`` a KinematicController
-    on its group."""
+    docstring).
+
+    Parameters
+    ----------
+    system : ConstantReducedSystem
+        An unconstrained reduced system with invertible A (the law's model of the plant).
+    kin : KinematicController
+        The kinematic controller on its group (Def. 3.1).
+    gains : IntegralSlidingModeGains
+        λ, k_s, k_i, the anti-windup bound and the torque limit.
+
+    Raises
+    ------
+    ValueError
+        A constrained system, A or 𝕄 depending on the shape, or a non-invertible A.
+    """
 
     name = "integral_smc"
 

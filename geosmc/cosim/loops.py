@@ -8,11 +8,8 @@ from .master import group_series
 
 
 def fmu_path(fmu_dir, name: str) -> str:
-    """The FMU file of model ``name`` in ``fmu_dir`` (None: ``geosmc.spec.run.default_fmu_dir()``)."""
-    if fmu_dir is None:
-        from ..spec.run import default_fmu_dir
-
-        fmu_dir = default_fmu_dir()
+    """The FMU file of model ``name`` in the folder ``fmu_dir`` (a kit resolves a default folder itself:
+    ``geosmc.fmus.default_fmu_dir``)."""
     return str(Path(fmu_dir) / f"{name}.fmu")
 
 

@@ -4,6 +4,7 @@ compiler; each FMU's reference result (``<Model>_ref.csv``); SSP 1.0 files of th
 them (``geosmc fmus --out DIR``).
 
 - ``sources``: where the shipped sources are, their hash, the cache folder.
+- ``location``: ``default_fmu_dir()``, where the FMU backend looks for them.
 - ``build``: ``ensure_built()`` → the folder with ``<Model>.fmu`` (FMI 2.0) and ``fmi3/<Model>.fmu`` (FMI 3.0).
 - ``reference``: the default run of one FMU as ``<Model>_ref.csv``.
 - ``ssp``: ``SystemStructure.ssd`` + SSV parameter set + FMUs of a scenario spec's closed loop.
@@ -11,5 +12,6 @@ them (``geosmc fmus --out DIR``).
 - ``tables``: the FMU variable tables (docs/fmus), generated from ``variables.json``.
 """
 from .build import ToolchainError, ensure_built
+from .location import default_fmu_dir
 
-__all__ = ["ToolchainError", "ensure_built"]
+__all__ = ["ToolchainError", "default_fmu_dir", "ensure_built"]

@@ -58,23 +58,11 @@ def _expand(var: str, names: list) -> list:
 
 
 def spec_parameters(spec) -> dict:
-    """{'Model.var': value} of the spec's closed loop (its kit's ``fmu_parameters``; arrays flat)."""
+    """{'Model.var': value} of the spec's closed loop (its kit's ``fmu_parameters``: a baseline controller.kind's
+    controller FMU in the controller role; arrays flat)."""
     from ..systems import kit
 
-    return _with_baseline(spec, kit.get(spec.kind).fmu_parameters(spec, complete=True))
-
-
-def _with_baseline(spec, P: dict) -> dict:
-    """P with a baseline controller.kind's controller FMU parameters in place of the geometric law's (the FMU
-    backend's map, geosmc.spec.baselines)."""
-    from ..cosim.loops import swap_controller
-    from ..spec.baselines import controller_law, fmu_parameters, is_baseline
-    from ..systems import kit
-
-    if not is_baseline(spec["controller"]["kind"]):
-        return P
-    own = kit.get(spec.kind).controller_fmu
-    return swap_controller(P, own, fmu_parameters(spec, controller_law(spec)[0]))[1]
+    return kit.get(spec.kind).fmu_parameters(spec, complete=True)
 
 
 def models_of(spec) -> dict:

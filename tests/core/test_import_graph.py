@@ -91,14 +91,42 @@ def _cycle(edges):
     return None
 
 
-def test_no_package_level_import_cycle():
-    edges = _graph()
+def _assert_acyclic(edges):
     cycle = _cycle(edges)
     if cycle:
         start = cycle.index(cycle[-1])
         loop = cycle[start:]
         why = [next((f"{m} imports {t}" for b, m, t in edges[a] if b == c), "") for a, c in zip(loop, loop[1:])]
         raise AssertionError("package-level import cycle: " + " -> ".join(loop) + "\n  " + "\n  ".join(why))
+
+
+def test_no_package_level_import_cycle():
+    _assert_acyclic(_graph())
+
+
+def test_no_package_level_import_cycle_counting_function_level_imports():
+    """No cycle is held apart by a function-level import: every import statement, at any level, is an edge. (The
+    names a package keeps for code that moved above it are forwarded by its ``_MOVED`` table, checked below, and
+    the registry finds kits by name: neither is an import of the module's own code.)"""
+    _assert_acyclic(_graph(all_levels=True))
+
+
+def test_moved_names_resolve_to_their_new_home():
+    """Every ``_MOVED`` alias table of a generic module forwards each name to the module that defines it now."""
+    import importlib
+
+    seen = 0
+    for name, path, _ in _modules():
+        tree = ast.parse(path.read_text())
+        if not any(isinstance(n, ast.Assign) and any(getattr(t, "id", "") == "_MOVED" for t in n.targets)
+                   for n in tree.body):
+            continue
+        mod = importlib.import_module(name)
+        for alias, target in mod._MOVED.items():
+            got, new = getattr(mod, alias), getattr(importlib.import_module(target), alias)
+            assert got is new or got == new, (name, alias)  # a computed table (OWN_FMU) is equal, not the same
+            seen += 1
+    assert seen >= 5
 
 
 def test_generic_packages_never_import_a_kit_at_module_level():

@@ -208,13 +208,14 @@ class RotorKit(SystemKit):
         return simulate_fmu(spec, fmu_dir, **kw)
 
     def cosim(self, fmu_dir, controller=None, sensor=False, loop="auto"):
-        """AngleReference → RotorSMC ⇄ PlanarRotor as a not yet opened CoSimulation (no other controller FMU and
-        no sensor FMU: the rotor has neither)."""
-        from .fmu import cosimulation
+        """AngleReference → RotorSMC (or ``controller``, e.g. RotorISMC) ⇄ PlanarRotor as a not yet opened
+        CoSimulation, wired by port name (the rotor has no sensor FMU)."""
+        from .fmu import MODELS, cosimulation
 
-        if controller not in (None, self.controller_fmu) or sensor:
-            raise KitError(f"system 'rotor': its FMU loop has no {'sensor' if sensor else controller} FMU")
-        return cosimulation(fmu_dir, loop)
+        if sensor:
+            raise KitError("system 'rotor': its FMU loop has no sensor FMU")
+        models = MODELS if controller is None else (MODELS[0], controller, MODELS[2])  # e.g. RotorISMC
+        return cosimulation(fmu_dir, loop, models)
 
     def fmu_connections(self, controller=None, sensor=False) -> list:
         """The loop's connections [("Src.var", "Dst.var"), …], derived from the models' port names."""

@@ -87,7 +87,7 @@ def spacecraft_cosim(fmu_dir=None, loop: str = "auto", sensor: bool = False,
     Parameters
     ----------
     fmu_dir : path, optional
-        The folder of the FMUs (default ``geosmc.spec.run.default_fmu_dir()``).
+        The folder of the FMUs (default ``geosmc.fmus.default_fmu_dir()``).
     loop : {"auto", "native", "python"}
         The master's step loop (see ``CoSimulation``).
     sensor : bool
@@ -99,6 +99,10 @@ def spacecraft_cosim(fmu_dir=None, loop: str = "auto", sensor: bool = False,
     -------
     CoSimulation
     """
+    if fmu_dir is None:
+        from ...fmus.location import default_fmu_dir
+
+        fmu_dir = default_fmu_dir()
     names = ["AttitudeReference", controller, "Spacecraft3RW"] + (["AttitudeSensor"] if sensor else [])
     return CoSimulation({n: fmu_path(fmu_dir, n) for n in names}, spacecraft_connections(controller, sensor),
                         loop=loop)
@@ -153,7 +157,7 @@ def spacecraft_fmu(mode: str | None = None, t_end: float = 200.0, h: float = 1e-
     problem : SpacecraftProblem, optional
         The loop (plant, gains, reference, initial state, robustness inputs); default ``SpacecraftProblem()``.
     fmu_dir : path, optional
-        The folder of the FMUs (default ``geosmc.spec.run.default_fmu_dir()``).
+        The folder of the FMUs (default ``geosmc.fmus.default_fmu_dir()``).
     n_out : int or None
         Thin the record to ≤ n_out rows (None: every communication point, or every ``stride``-th).
     stride : int, optional

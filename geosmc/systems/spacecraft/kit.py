@@ -76,7 +76,7 @@ class SpacecraftKit(FolderCampaign, SystemKit):
     def build(self, spec) -> Built:
         """Plant ``Spacecraft(J, Js)``, the law (geometric SMC on SO3LogController, or the spec's baseline), the
         reference, the initial state and the wheels' limits."""
-        from ...spec import baselines
+        from ...route import baselines
 
         S = self._schema()
         plant = S.system(spec)
@@ -167,7 +167,7 @@ class SpacecraftKit(FolderCampaign, SystemKit):
         return continuous(spec)
 
     def controller_info(self, spec):
-        from ...spec.baselines import controller_info
+        from ...route.baselines import controller_info
 
         if spec["controller"]["kind"] == "integral_smc":
             S = self._schema()
@@ -230,15 +230,21 @@ class SpacecraftKit(FolderCampaign, SystemKit):
         return spacecraft_connections(controller or self.controller_fmu, sensor)
 
     def fmu_parameters(self, spec, complete=False):
+        """The map spacecraft_fmu builds: a baseline controller.kind's controller FMU, or integral_smc's
+        SpacecraftISMC, in SpacecraftSMC's place (the FMU backend's map)."""
+        from ...cosim.loops import swap_controller
+        from ...spec.baselines import is_baseline
         from .fmu import spacecraft_parameters
         from .problem import SpacecraftProblem
 
-        S = self._schema()
+        S, kind = self._schema(), spec["controller"]["kind"]
         P = spacecraft_parameters(spec["run"]["h"], problem=SpacecraftProblem.from_spec(spec))
-        if spec["controller"]["kind"] == "integral_smc":  # SpacecraftISMC in SpacecraftSMC's place
-            from ...cosim.loops import swap_controller
-
+        if kind == "integral_smc":
             P = swap_controller(P, "SpacecraftSMC", S.integral_fmu_parameters(S.integral_law(spec)))[1]
+        elif is_baseline(kind):
+            from ...route import baselines
+
+            P = swap_controller(P, "SpacecraftSMC", baselines.fmu_parameters(spec, baselines.controller_law(spec)[0]))[1]
         return P
 
     def cosim(self, fmu_dir, controller=None, sensor=False, loop="auto"):

@@ -8,7 +8,8 @@ __all__ = ["spacecraft_scenario", "continuous"]
 
 from ...references import MultiAxisTracking, RestToRestSlew
 from ...simulate.simulator import InitialState, simulate
-from ...spec import load_spec, simulate_spec
+from ...route import simulate_spec
+from ...spec import load_spec
 from . import schema as sc_spec
 from .kit import KIT
 from .plant import Spacecraft, wheel_actuator

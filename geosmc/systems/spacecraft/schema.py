@@ -258,7 +258,7 @@ def _special_law(spec):
     """The law a non-default controller.kind brings into the runners (None: geometric_smc, built by them)."""
     kind = spec["controller"]["kind"]
     if _baselines.is_baseline(kind):
-        return _baselines.controller_law(spec)[0]
+        return _route_baselines().controller_law(spec)[0]
     if kind == "integral_smc":
         return integral_law(spec)
     return None
@@ -266,7 +266,7 @@ def _special_law(spec):
 
 def simulate_python(spec, **kw):
     """The Python twin (``twin.spacecraft_python``) of the spec's problem; a baseline controller.kind runs its law
-    (geosmc.spec.baselines.controller_law), and integral_smc its law (``integral_law``), in the same loop. ``kw``:
+    (geosmc.route.baselines.controller_law), and integral_smc its law (``integral_law``), in the same loop. ``kw``:
     the runner's keywords on top."""
     from .problem import SpacecraftProblem
     from .twin import spacecraft_python
@@ -287,7 +287,7 @@ def simulate_fmu(spec, fmu_dir, **kw):
 
     kind = spec["controller"]["kind"]
     if _baselines.is_baseline(kind) and "controller_fmu" not in kw:
-        kw["controller_fmu"] = _baselines.fmu_parameters(spec, _baselines.controller_law(spec)[0])
+        kw["controller_fmu"] = _route_baselines().fmu_parameters(spec, _route_baselines().controller_law(spec)[0])
     if kind == "integral_smc" and "controller_fmu" not in kw:
         kw["controller_fmu"] = integral_fmu_parameters(integral_law(spec))
     run = spec["run"]
@@ -324,3 +324,10 @@ def check_campaign(out: dict, given: dict, plant: dict | None) -> None:
     if out["tau_dist_amp_max"] > 0 and plant is not None and not any(plant.get("tau_dist_freq", [])):
         raise SpecError("campaign.tau_dist_amp_max: samples amplitudes of ampᵢ sin(freqᵢ t), but every "
                         "plant.tau_dist_freq is 0 (set plant.tau_dist_freq, rad/s)")
+
+
+def _route_baselines():
+    """geosmc.route.baselines (the baseline kinds' laws: above the spec package, loaded on first use)."""
+    from ...route import baselines
+
+    return baselines

@@ -25,7 +25,7 @@ def unicycle_cosim(fmu_dir=None, loop: str = "auto", sensor: bool = False,
     Parameters
     ----------
     fmu_dir : path, optional
-        The folder of the FMUs (default ``geosmc.spec.run.default_fmu_dir()``).
+        The folder of the FMUs (default ``geosmc.fmus.default_fmu_dir()``).
     loop : {"auto", "native", "python"}
         The master's step loop (see ``CoSimulation``).
     sensor : bool
@@ -38,6 +38,10 @@ def unicycle_cosim(fmu_dir=None, loop: str = "auto", sensor: bool = False,
     -------
     CoSimulation
     """
+    if fmu_dir is None:
+        from ...fmus.location import default_fmu_dir
+
+        fmu_dir = default_fmu_dir()
     c = controller
     fmus = {"Lemniscate": fmu_path(fmu_dir, "Lemniscate"), c: fmu_path(fmu_dir, c),
             "Unicycle": fmu_path(fmu_dir, "Unicycle")}
@@ -161,7 +165,7 @@ def unicycle_fmu(t_end: float = 200.0, h: float = 1e-3, gains=None, *, problem: 
     problem : UnicycleProblem, optional
         The loop (plant, gains, reference, initial state, robustness inputs); default ``UnicycleProblem()``.
     fmu_dir : path, optional
-        The folder of the FMUs (default ``geosmc.spec.run.default_fmu_dir()``).
+        The folder of the FMUs (default ``geosmc.fmus.default_fmu_dir()``).
     n_out : int or None
         Thin the record to ≤ n_out rows (None: every communication point, or every ``stride``-th).
     stride : int, optional

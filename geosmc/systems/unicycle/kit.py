@@ -72,7 +72,7 @@ class UnicycleKit(FolderCampaign, SystemKit):
     def build(self, spec) -> Built:
         """Plant ``Unicycle(mu, J_R, J_sigma, rho, d)``, the Thm 4.2 law on the kind's SE(2) kinematic controller (or
         the spec's baseline), the reference and the initial state."""
-        from ...spec import baselines
+        from ...route import baselines
 
         S = self._schema()
         plant = S.system(spec)
@@ -160,7 +160,7 @@ class UnicycleKit(FolderCampaign, SystemKit):
         return res
 
     def controller_info(self, spec):
-        from ...spec.baselines import controller_info
+        from ...route.baselines import controller_info
 
         return controller_info(spec)
 
@@ -212,12 +212,19 @@ class UnicycleKit(FolderCampaign, SystemKit):
     def fmu_parameters(self, spec, complete=False):
         """The map unicycle_fmu builds (the sensor's parameters when its noise is on, the kinematic controller's
         kind); ``complete``: sigma0, sigma_dot0 always in the set (an exported parameter set; the runner sets them
-        only when nonzero)."""
+        only when nonzero); a baseline controller.kind's controller FMU in UnicycleSMC's place (the FMU backend's
+        map)."""
+        from ...spec.baselines import is_baseline
         from .fmu import unicycle_parameters
         from .problem import UnicycleProblem
 
         problem = UnicycleProblem.from_spec(spec)
         P = unicycle_parameters(spec["run"]["h"], problem=problem)
+        if is_baseline(spec["controller"]["kind"]):
+            from ...cosim.loops import swap_controller
+            from ...route import baselines
+
+            P = swap_controller(P, "UnicycleSMC", baselines.fmu_parameters(spec, baselines.controller_law(spec)[0]))[1]
         if complete:
             P.setdefault("Unicycle.sigma0", list(problem.sigma0))
             P.setdefault("Unicycle.sigma_dot0", list(problem.sigma_dot0))

@@ -37,7 +37,7 @@ def unicycle_libcosim(t_end: float = 8.0, h: float = 1e-3, gains=None, fmu_dir=N
     h_int = min(h, 1e-3) if h_int is None else h_int
     names = ("Lemniscate", "UnicycleSMC", "Unicycle")
     if fmu_dir is None:
-        from ...spec.run import default_fmu_dir
+        from ...fmus.location import default_fmu_dir
 
         fmu_dir = default_fmu_dir()
     paths = {n: str(Path(fmu_dir, f"{n}.fmu").resolve()) for n in names}

@@ -240,12 +240,12 @@ def sensor(spec):
 
 def simulate_python(spec, **kw):
     """The Python twin (``twin.unicycle_python``) of the spec's problem; a baseline controller.kind runs its law
-    (geosmc.spec.baselines.controller_law) in the same loop. ``kw``: the runner's keywords on top."""
+    (geosmc.route.baselines.controller_law) in the same loop. ``kw``: the runner's keywords on top."""
     from .problem import UnicycleProblem
     from .twin import unicycle_python
 
     if _baselines.is_baseline(spec["controller"]["kind"]) and "law" not in kw:
-        kw["law"] = _baselines.controller_law(spec)[0]
+        kw["law"] = _route_baselines().controller_law(spec)[0]
     run = spec["run"]
     kw = {"t_end": run["t_end"], "h": run["h"], "n_out": run["n_out"], "reference": reference(spec), **kw}
     return unicycle_python(problem=UnicycleProblem.from_spec(spec), **kw)
@@ -258,7 +258,7 @@ def simulate_fmu(spec, fmu_dir, **kw):
     from .problem import UnicycleProblem
 
     if _baselines.is_baseline(spec["controller"]["kind"]) and "controller_fmu" not in kw:
-        kw["controller_fmu"] = _baselines.fmu_parameters(spec, _baselines.controller_law(spec)[0])
+        kw["controller_fmu"] = _route_baselines().fmu_parameters(spec, _route_baselines().controller_law(spec)[0])
     run = spec["run"]
     kw = {"t_end": run["t_end"], "h": run["h"], "n_out": run["n_out"], **kw}
     return unicycle_fmu(fmu_dir=fmu_dir, problem=UnicycleProblem.from_spec(spec), **kw)
@@ -292,3 +292,10 @@ def check_campaign(out: dict, given: dict, plant: dict | None) -> None:
         raise SpecError(f"campaign.center: applies only with campaign.region = \"disc\" (got {region!r})")
     if "radius" in given and region != "disc" and out["radius"] != CAMPAIGN["radius"][1]:
         raise SpecError(f"campaign.radius: applies only with campaign.region = \"disc\" (got {region!r})")
+
+
+def _route_baselines():
+    """geosmc.route.baselines (the baseline kinds' laws: above the spec package, loaded on first use)."""
+    from ...route import baselines
+
+    return baselines
