@@ -29,13 +29,15 @@ import threading
 import numpy as np
 
 from .running import _cosim, _discard, _Timed, _View, metric_names, metrics, run_sample
+from ..spec.baselines import FMU as _BASELINE_KIND_FMUS
 from .sampling import Sample, sample
 
 ALIASES = {"geometric": "geometric_smc"}
 GAIN_RULE = "rate"
-BASELINE_FMUS = {"mrp_pd": "SpacecraftMRPFeedback", "quaternion_smc": "SpacecraftQuaternionSMC",
-                 "kanayama": "UnicycleKanayama", "samson": "UnicycleSamson",
-                 "integral_smc": "SpacecraftISMC"}  # the integral geometric SMC (docs/integral_smc.md)
+# controller name -> its controller FMU model (every baseline kind of geosmc.spec.baselines, mrp_pid included, and the
+# spacecraft's integral_smc); a run takes the model of the law itself (``baseline(data, name)["fmu"]``: the kit's
+# controller_fmu_of), so the rotor's integral_smc runs RotorISMC
+BASELINE_FMUS = {**_BASELINE_KIND_FMUS, "integral_smc": "SpacecraftISMC"}
 
 _local = threading.local()
 
@@ -151,10 +153,11 @@ def parameters(data: dict, name: str) -> tuple[dict, bool]:
     return P, sensor
 
 
-def cosim(kind: str, name: str, fmu_dir: str, sensor: bool = False):
+def cosim(kind: str, name: str, fmu_dir: str, sensor: bool = False, model: str | None = None):
     """The open co-simulation of baseline ``name`` for this worker thread (loaded on first use, reused after): the
-    spec's loop (geosmc.cosim.spacecraft_cosim / unicycle_cosim) with the controller FMU swapped."""
-    return _cosim(kind, fmu_dir, sensor, name=name, controller=BASELINE_FMUS[name])
+    spec's loop (its kit's ``cosim``) with the controller FMU ``model`` (default ``BASELINE_FMUS[name]``) swapped
+    in."""
+    return _cosim(kind, fmu_dir, sensor, name=name, controller=model or BASELINE_FMUS[name])
 
 
 def _strip(raw, inst) -> dict:
@@ -178,9 +181,10 @@ def run_baseline(data: dict, name: str, fmu_dir: str, stride: int = 1, sim=None)
     ``cosim`` to reuse (default: this thread's)."""
     kind = data["system"]["kind"]
     P, sensor = parameters(data, name)
-    sim = sim or cosim(kind, name, fmu_dir, sensor)
+    model = baseline(data, name)["fmu"]  # the controller FMU of the law itself (cached)
+    sim = sim or cosim(kind, name, fmu_dir, sensor, model)
     raw = sim.run(data["run"]["t_end"], data["run"]["h"], stride=stride, parameters=P)
-    return _result(kind, BASELINE_FMUS[name], raw)
+    return _result(kind, model, raw)
 
 
 # ----------------------------------------------------------------------------------------------- rows
@@ -199,7 +203,8 @@ def run_controller(spec_data: dict, s: Sample, fmu_dir: str, name: str) -> dict:
         sensor = False
         try:
             _, sensor = parameters(s.data, name)
-            sim = _Timed(cosim(kind, name, fmu_dir, sensor), s.data["campaign"]["run_timeout"])
+            sim = _Timed(cosim(kind, name, fmu_dir, sensor, baseline(s.data, name)["fmu"]),
+                         s.data["campaign"]["run_timeout"])
             res = run_baseline(s.data, name, fmu_dir, stride=stride, sim=sim)
             row.update(metrics(kind, s.data, res))
             row.update(failed=False, failure="")

@@ -23,7 +23,7 @@ from geosmc.cosim.master import group_series
 from geosmc.spec import SpecError, load_spec
 
 CASES = {  # spec, overrides (short runs that still settle to 1e-3 for most samples), controllers
-    "spacecraft": ("spacecraft_almost_global", ["run.t_end=1200.0"], ["geometric", "mrp_pd", "quaternion_smc"]),
+    "spacecraft": ("spacecraft_almost_global", ["run.t_end=1200.0"], ["geometric", "mrp_pd", "mrp_pid", "quaternion_smc"]),
     "unicycle": ("unicycle_grid", ["run.t_end=12.0"], ["geometric_smc", "kanayama", "samson"]),
 }
 N = 6
