@@ -292,3 +292,12 @@ def test_ssp_export_of_a_baseline_spec_is_its_loop(fmu_dir, base, kind, t_end):
                                                      parameters=spec_parameters(spec))
     res = simulate_spec(spec, "fmu", fmu_dir=fmu_dir, n_out=None)
     np.testing.assert_array_equal(_strip(raw, FMUS[kind])["tau"], res["tau"])
+
+
+def test_the_continuous_runner_never_runs_the_geometric_law_in_a_baselines_name():
+    """The kit's continuous runner (the API behind --sample-time 0) refuses a baseline kind instead of running the
+    geometric law under its name."""
+    from geosmc.systems import kit
+
+    with pytest.raises(kit.KitError, match="'mrp_pd' runs sampled-data only"):
+        kit.get("spacecraft").simulate_continuous(load_spec("spacecraft_slew", ["controller.kind=mrp_pd"]))

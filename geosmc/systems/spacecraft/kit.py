@@ -161,9 +161,14 @@ class SpacecraftKit(FolderCampaign, SystemKit):
         from ..kit import KitError
         from .scenario import continuous
 
-        if spec["controller"]["kind"] == "integral_smc":
+        kind = spec["controller"]["kind"]
+        if kind == "integral_smc":
             raise KitError("--sample-time 0 (continuous law): integral_smc's integral z is a sampled-data state "
                            "advanced once per run.h (as in its FMU); run it with run.h > 0")
+        if kind != "geometric_smc":  # the continuous runner is the geometric law's; never run it in a baseline's name
+            raise KitError(f"--sample-time 0 (continuous law): runs the geometric law (controller.kind = "
+                           f"\"geometric_smc\"); controller.kind = {kind!r} runs sampled-data only: run it with "
+                           f"run.h > 0")
         return continuous(spec)
 
     def controller_info(self, spec):
