@@ -535,15 +535,15 @@ def cmd_campaign(args) -> int:
         raise CLIError("run.backend: campaigns run on the FMU backend (--set run.backend=fmu)")
     controllers = None
     if args.controllers is not None:
-        from .campaign.controllers import BASELINE_FMUS, resolve
+        from .campaign.controllers import controller_fmu_model, resolve
 
         try:
             controllers = resolve(spec.kind, args.controllers, spec["controller"]["kind"])
         except ValueError as exc:
             raise CLIError(str(exc)) from None
     fmu_dir = _fmu_dir(args)
-    _check_fmus(fmu_dir, _fmu_names(spec) + tuple(BASELINE_FMUS[c] for c in controllers or ()
-                                                 if c in BASELINE_FMUS))
+    _check_fmus(fmu_dir, _fmu_names(spec) + tuple(controller_fmu_model(spec.data, c) for c in controllers or ()
+                                                 if c != spec["controller"]["kind"]))
     res = run_campaign(spec, args.samples, args.out, seed=args.seed, workers=args.workers,
                        scheduler=args.scheduler, batch_size=args.batch_size, resume=args.resume, fmu_dir=fmu_dir,
                        progress=args.progress, controllers=controllers)

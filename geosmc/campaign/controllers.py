@@ -34,10 +34,15 @@ from .sampling import Sample, sample
 
 ALIASES = {"geometric": "geometric_smc"}
 GAIN_RULE = "rate"
-# controller name -> its controller FMU model (every baseline kind of geosmc.spec.baselines, mrp_pid included, and the
-# spacecraft's integral_smc); a run takes the model of the law itself (``baseline(data, name)["fmu"]``: the kit's
-# controller_fmu_of), so the rotor's integral_smc runs RotorISMC
-BASELINE_FMUS = {**_BASELINE_KIND_FMUS, "integral_smc": "SpacecraftISMC"}
+# baseline kind -> its controller FMU model (geosmc.spec.baselines, mrp_pid included); a run takes the FMU of the law
+# itself (``controller_fmu_model``: the kit's controller_fmu_of), which also covers a kit's own kinds (integral_smc)
+BASELINE_FMUS = dict(_BASELINE_KIND_FMUS)
+
+
+def controller_fmu_model(data: dict, name: str) -> str:
+    """The controller FMU that runs controller ``name`` on the run tables ``data``: the one its kit maps the law to
+    (``SystemKit.controller_fmu_of``; cached per process with the law's gains)."""
+    return baseline(data, name)["fmu"]
 
 _local = threading.local()
 
@@ -155,8 +160,8 @@ def parameters(data: dict, name: str) -> tuple[dict, bool]:
 
 def cosim(kind: str, name: str, fmu_dir: str, sensor: bool = False, model: str | None = None):
     """The open co-simulation of baseline ``name`` for this worker thread (loaded on first use, reused after): the
-    spec's loop (its kit's ``cosim``) with the controller FMU ``model`` (default ``BASELINE_FMUS[name]``) swapped
-    in."""
+    spec's loop (its kit's ``cosim``) with the controller FMU ``model`` (default: the baseline kind's,
+    ``BASELINE_FMUS[name]``) swapped in."""
     return _cosim(kind, fmu_dir, sensor, name=name, controller=model or BASELINE_FMUS[name])
 
 
@@ -181,7 +186,7 @@ def run_baseline(data: dict, name: str, fmu_dir: str, stride: int = 1, sim=None)
     ``cosim`` to reuse (default: this thread's)."""
     kind = data["system"]["kind"]
     P, sensor = parameters(data, name)
-    model = baseline(data, name)["fmu"]  # the controller FMU of the law itself (cached)
+    model = controller_fmu_model(data, name)
     sim = sim or cosim(kind, name, fmu_dir, sensor, model)
     raw = sim.run(data["run"]["t_end"], data["run"]["h"], stride=stride, parameters=P)
     return _result(kind, model, raw)
@@ -203,7 +208,7 @@ def run_controller(spec_data: dict, s: Sample, fmu_dir: str, name: str) -> dict:
         sensor = False
         try:
             _, sensor = parameters(s.data, name)
-            sim = _Timed(cosim(kind, name, fmu_dir, sensor, baseline(s.data, name)["fmu"]),
+            sim = _Timed(cosim(kind, name, fmu_dir, sensor, controller_fmu_model(s.data, name)),
                          s.data["campaign"]["run_timeout"])
             res = run_baseline(s.data, name, fmu_dir, stride=stride, sim=sim)
             row.update(metrics(kind, s.data, res))
