@@ -165,13 +165,6 @@ def cosim(kind: str, name: str, fmu_dir: str, sensor: bool = False, model: str |
     return _cosim(kind, fmu_dir, sensor, name=name, controller=model or BASELINE_FMUS[name])
 
 
-def _strip(raw, inst) -> dict:
-    from ..cosim.master import group_series
-
-    pre = inst + "."
-    return group_series({k[len(pre):]: v for k, v in raw.series.items() if k.startswith(pre)})
-
-
 def _result(kind: str, model: str, raw):
     """The series the campaign's metrics read, from a baseline's raw co-simulation record (the kit's
     ``campaign_result``: the same definitions as its FMU runner)."""

@@ -111,12 +111,11 @@ def metrics(data: dict, res, t, err, tau, dt, wheel) -> dict:
 def result(raw, model: str):
     """The series the campaign's metrics read from a baseline's raw co-simulation record (the definitions of
     geosmc.cosim.spacecraft_fmu: the true attitude's errors)."""
-    from ...cosim.master import group_series
+    from ...cosim.loops import instance_series
     from ...simulate.result import SimulationResult
 
     def strip(inst):
-        pre = inst + "."
-        return group_series({k[len(pre):]: v for k, v in raw.series.items() if k.startswith(pre)})
+        return instance_series(raw, inst)
 
     ctl, plant, ref = strip(model), strip("Spacecraft3RW"), strip("AttitudeReference")
     R, Rd = plant["R"].reshape(-1, 3, 3), ref["R_d"].reshape(-1, 3, 3)

@@ -74,12 +74,11 @@ def metrics(data: dict, res, t, err, tau, dt, wheel) -> dict:
 def result(raw, model: str):
     """The series the campaign's metrics read from a baseline's raw co-simulation record (the definitions of
     geosmc.cosim.unicycle_fmu: the error of the plant's true pose, not of the measured one)."""
-    from ...cosim.master import group_series
+    from ...cosim.loops import instance_series
     from ...simulate.result import SimulationResult
 
     def strip(inst):
-        pre = inst + "."
-        return group_series({k[len(pre):]: v for k, v in raw.series.items() if k.startswith(pre)})
+        return instance_series(raw, inst)
 
     ctl, plant, ref = strip(model), strip("Unicycle"), strip("Lemniscate")
     err = ctl["pose_error_fro"]
