@@ -163,30 +163,36 @@ def details_markdown(cases: list) -> str:
     return "\n".join(L)
 
 
-def spec_figures(cases: list) -> dict:
+def spec_figures(cases: list, figures=None) -> dict:
     """name -> base64 PNG: the poles of every linearized case against its bound, the time-domain decay of the cases
-    that have one, the local runs of the cases measured empirically."""
-    from .figures import plot_case_poles, plot_decay, plot_unicycle_local
+    that have one, the local runs of the cases measured empirically. ``figures``: open
+    ``geosmc.scenarios.figjobs.FigureWorkers`` that draw them side by side (default: drawn here, in line)."""
+    from geosmc.scenarios.figjobs import InLine, by_name
 
-    imgs = {}
+    jobs = []  # (name, function of geosmc.analysis.figures, arguments): imported where the figure is drawn
     lin = [c for c in cases if c.get("poles")]
     if lin:
-        imgs["poles"] = plot_case_poles(lin)
+        jobs.append(("poles", "plot_case_poles", (lin,), {}))
     dec = [c for c in cases if "_sim" in c and c.get("time_domain") and all(
         c.get(k) is not None for k in ("bound_w_rate", "paper_w_rate", "bound_state_rate", "measured_rate"))]
     if dec:
-        imgs["decay"] = plot_decay(dec, title="Time domain near the identity (reduced closed loop, LSODA)")
+        jobs.append(("decay", "plot_decay", (dec,),
+                     {"title": "Time domain near the identity (reduced closed loop, LSODA)"}))
     for c in cases:
         if c.get("_runs") and c.get("empirical_rates"):
-            imgs[f"local runs: {c.get('label')}"] = plot_unicycle_local(
-                c, f"{c.get('label')}: local runs near the identity (RK4, h = 1 ms)",
-                show_floor=c.get("kind") != "smooth_smc")
-    return imgs
+            jobs.append((f"local runs: {c.get('label')}", "plot_unicycle_local",
+                         (c, f"{c.get('label')}: local runs near the identity (RK4, h = 1 ms)"),
+                         {"show_floor": c.get("kind") != "smooth_smc"}))
+    fw = InLine() if figures is None else figures
+    for _, fn, args, kw in jobs:
+        fw.submit(by_name, "geosmc.analysis.figures", fn, *args, **kw)
+    return dict(zip((name for name, *_ in jobs), fw.wait()))
 
 
-def spec_report(cases: list) -> tuple:
-    """(report.json dict, markdown, figures) for spec cases; the JSON keeps the full report's ``systems`` shape.
-    The markdown is the page's text: the summary, then (after the figures, on the HTML page) the details."""
+def spec_report(cases: list, figures=None) -> tuple:
+    """(report.json dict, summary markdown, details markdown, figures) for spec cases; the JSON keeps the full
+    report's ``systems`` shape. The markdown is the page's text: the summary, then (after the figures, on the HTML
+    page) the details. ``figures``: open figure workers (``spec_figures``)."""
     from .jsonable import to_jsonable as _clean
 
     from geosmc.systems import kit
@@ -194,4 +200,5 @@ def spec_report(cases: list) -> tuple:
     systems = {k: [] for k in kit.names()}
     for c in cases:
         systems.setdefault(c["spec"]["system"]["kind"], []).append(_clean(c))
-    return {"systems": systems}, summary_markdown(cases), details_markdown(cases), spec_figures(cases)
+    return {"systems": systems}, summary_markdown(cases), details_markdown(cases), \
+        spec_figures(cases, figures)

@@ -177,9 +177,9 @@ def _continuous(spec):
 def cmd_simulate(args) -> int:
     from .scenarios.figjobs import FigureWorkers
     from .scenarios.outdir import OutputFolder
-    from .scenarios.output import write_scenario
+    from .scenarios.output import write_scenario  # (numpy: the figure worker inherits it)
 
-    with FigureWorkers() as figures:  # they import matplotlib while the spec is read and run, then draw
+    with FigureWorkers() as figures:  # forked before the spec is read: matplotlib is imported while it runs
         spec = _load(args.spec, args.set, args)
         folder = OutputFolder(args.out)  # checked before anything runs
         try:
@@ -271,21 +271,27 @@ def cmd_report(args) -> int:
         raise CLIError("--set needs at least one SPEC")
     if getattr(args, "from_fmus", False) and not args.specs:
         raise CLIError("--from-fmus needs at least one SPEC")
-    specs = [_load(s, args.set) for s in args.specs]
-    folder = OutputFolder(args.out)
-    try:
-        with folder as tmp:
-            if not specs:
-                from .analysis.report import write_report
+    from .scenarios.figjobs import FigureWorkers, InLine
 
-                report = write_report(tmp, quick=args.quick)
-                cases = [c for cs in report["systems"].values() for c in cs]
-            else:
-                fmu = _fmu_dir(args) if getattr(args, "from_fmus", False) else None
-                cases = _spec_report(tmp, specs, quick=args.quick, fmu_dir=fmu)
-    except BaseException:
-        folder.discard()
-        raise
+    # a spec report's figures: drawn by a worker that imports matplotlib while python-control is imported and
+    # the cases computed here
+    with FigureWorkers() if args.specs else InLine() as figures:
+        specs = [_load(s, args.set) for s in args.specs]
+        folder = OutputFolder(args.out)
+        try:
+            with folder as tmp:
+                if not specs:
+                    from .analysis.report import write_report
+
+                    report = write_report(tmp, quick=args.quick)
+                    cases = [c for cs in report["systems"].values() for c in cs]
+                else:
+                    fmu = _fmu_dir(args) if getattr(args, "from_fmus", False) else None
+                    cases = _spec_report(tmp, specs, quick=args.quick, fmu_dir=fmu, figures=figures)
+        except BaseException:
+            figures.abort()
+            folder.discard()
+            raise
     print(f"report written to {Path(args.out) / 'index.html'}")
     fmu_fails = []
     for c in cases:
@@ -328,7 +334,7 @@ def _pole(p) -> str:
     return f"{re_:.6g}" if im == 0 else f"{re_:.6g} {'+' if im > 0 else '−'} {abs(im):.6g}i"
 
 
-def _spec_report(out: Path, specs, quick: bool, fmu_dir=None) -> list:
+def _spec_report(out: Path, specs, quick: bool, fmu_dir=None, figures=None) -> list:
     from .analysis.html import html_page as _html
     from .analysis.spec_cases import case_from_spec, spec_report
 
@@ -343,7 +349,7 @@ def _spec_report(out: Path, specs, quick: bool, fmu_dir=None) -> list:
                 c["from_fmus"] = fmu_poles_case(k, s, fmu_dir)
             except kit.KitError as exc:
                 c["from_fmus"] = {"reason": str(exc)}
-    report, summary, details, imgs = spec_report(cases)
+    report, summary, details, imgs = spec_report(cases, figures)
     report["meta"] = {"quick": quick, "specs": [s.name for s in specs]}
     import json
 
@@ -756,41 +762,48 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)  # --help and --version exit here: nothing else imported before
     from .runbudget import run_options
-    from .scenarios.outdir import OutputError
-    from .spec import SpecError
-    from .extras import MissingExtra
-    from .systems.kit import KitError
 
     restore = _terminate_as_exit()
     try:
         # long runs show a bar (unless --no-progress; never while benchmarking); a run beyond a day needs --force
         with run_options(progress=getattr(args, "progress", args.cmd != "bench"),
                          force=getattr(args, "force", False)):
-            return args.func(args)
-    except (CLIError, SpecError, OutputError, KitError, MissingExtra) as exc:
-        print(f"geosmc: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
+            return args.func(args)  # (nothing heavy imported before: simulate forks its figure worker first)
     except KeyboardInterrupt:
         print("geosmc: interrupted", file=sys.stderr)
         return 130
-    except OSError as exc:
-        print(f"geosmc: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except Exception as exc:  # an FMU error or a numerical failure: one line, the FMU's message kept
-        import zipfile
-
-        from .cosim import FMUError
-
-        if isinstance(exc, zipfile.BadZipFile):
-            print(f"geosmc: error: {exc}", file=sys.stderr)
-            return EXIT_USAGE
-
-        if isinstance(exc, (FMUError, ValueError)):
-            print(f"geosmc: error: {' '.join(str(exc).split())}", file=sys.stderr)
-            return EXIT_USAGE
-        raise
+    except Exception as exc:
+        code = _error_exit(exc)
+        if code is None:
+            raise
+        return code
     finally:
         restore()
+
+
+def _error_exit(exc: Exception) -> int | None:
+    """The exit status of a command that raised ``exc`` after one line on stderr (a usage error, a spec or output
+    folder error, a missing extra, an OS error, an FMU error or a numerical failure, the FMU's message kept);
+    None: not one of these (the traceback is shown)."""
+    from .extras import MissingExtra
+    from .scenarios.outdir import OutputError
+    from .spec import SpecError
+    from .systems.kit import KitError
+
+    if isinstance(exc, (CLIError, SpecError, OutputError, KitError, MissingExtra, OSError)):
+        print(f"geosmc: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    import zipfile
+
+    from .cosim import FMUError
+
+    if isinstance(exc, zipfile.BadZipFile):
+        print(f"geosmc: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    if isinstance(exc, (FMUError, ValueError)):
+        print(f"geosmc: error: {' '.join(str(exc).split())}", file=sys.stderr)
+        return EXIT_USAGE
+    return None
 
 
 def _terminate_as_exit():

@@ -65,9 +65,10 @@ def write_scenario(res, out_dir, name: str, *, reference=None, extra=None, figur
 
 
 def _write(res, out, name, reference, extra, fw) -> dict:
-    fw.submit(draw_tracking, res, out, name, reference)
-    if _kit_of(res) is not None:
-        fw.submit(draw_kit_figures, res, out, name, reference)
+    kit = _kit_of(res)  # (looked up here: a figure worker then needs no registry of its own)
+    fw.submit(draw_tracking, res, out, name, reference, constrained=kit is not None and kit.constrained)
+    if kit is not None:
+        fw.submit(kit.figures, res, out, name, reference)
     res.to_csv(out / "result.csv", order=result_order(res))
     summary_extra = {"scenario": name, "errors_at": error_at(res)}
     if "spec" in res.meta:  # the fully resolved spec: `geosmc simulate summary.json` repeats the run
@@ -83,19 +84,16 @@ def _write(res, out, name, reference, extra, fw) -> dict:
     return summary
 
 
-def draw_tracking(res, out, name: str, reference=None) -> None:
-    """tracking.png: the four-panel figure (a job of write_scenario)."""
+def draw_tracking(res, out, name: str, reference=None, constrained: bool | None = None) -> None:
+    """tracking.png: the four-panel figure (a job of write_scenario); ``constrained`` (default: from the result's
+    kit) labels panel (c) Thm 4.2's ς̄ (nonholonomic) or Thm 3.3's ς."""
     from . import plots
 
-    kit = _kit_of(res)
-    constrained = kit is not None and kit.constrained  # Thm 4.2's ς̄ (nonholonomic) or Thm 3.3's ς
+    if constrained is None:
+        kit = _kit_of(res)
+        constrained = kit is not None and kit.constrained
     sv = "(c) ‖ς̄‖" if constrained else "(c) ‖ς‖"
     plots.four_panel(res, Path(out) / "tracking.png", title=name, varsigma_label=sv, reference=reference)
-
-
-def draw_kit_figures(res, out, name: str, reference=None) -> None:
-    """The system's own figures (a job of write_scenario)."""
-    _kit_of(res).figures(res, Path(out), name, reference)
 
 
 def _kit_of(res):

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.ticker import FuncFormatter, NullLocator
+from matplotlib.ticker import FuncFormatter, MaxNLocator, NullLocator
 
 # plain Unicode labels (no mathtext: its parser and layout were a sixth of a figure's drawing time)
 PANELS = [("pose_error_fro", "(a) Frobenius ‖I − gₑ‖ (–)"), ("xi_e_norm", "(b) ‖ξₑ‖"),
@@ -160,7 +160,8 @@ def four_panel(res, path, title: str = "", varsigma_label: str | None = None, re
         ax.grid(True, which="major", alpha=0.3)
     for ax in axes[1]:
         ax.set_xlabel("t (s)")
-    fig.suptitle(title_of(res, title))
+    axes[1, 0].xaxis.set_major_locator(MaxNLocator(5))  # (shared by the four) ≤ 6 time ticks, not 11: each tick
+    fig.suptitle(title_of(res, title))                   # is ~2 ms of the figure's drawing
     fig.subplots_adjust(**MARGINS)
     if path is not None:
         save(fig, path)

@@ -22,22 +22,98 @@ def _fail(message):
 
 
 def _alive(pid) -> bool:
+    """True while the process runs (a zombie, killed but not yet reaped, is not running)."""
     try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
         return False
+
+
+def _pid_into(path):
+    with open(path, "w") as fh:
+        fh.write(str(os.getpid()))
+
+
+def _gone_soon(pid, seconds=10.0) -> bool:
+    import time
+
+    end = time.monotonic() + seconds
+    while _alive(pid):
+        if time.monotonic() > end:
+            return False
+        time.sleep(0.01)
     return True
 
 
 def test_jobs_run_in_the_workers(tmp_path):
     with figjobs.FigureWorkers(2) as fw:
-        pids = [p[0] for p in fw._procs]
-        assert len(pids) == 2 and os.getpid() not in pids
+        lead = fw._procs[0][0]
+        assert len(fw._procs) == 1 and lead != os.getpid()  # one lead (one matplotlib import), however many jobs
         for i in range(5):
             fw.submit(_touch, tmp_path / f"f{i}", str(i))
+            fw.submit(_pid_into, tmp_path / f"pid{i}")
         fw.wait()
         assert [(tmp_path / f"f{i}").read_text() for i in range(5)] == [str(i) for i in range(5)]
-    assert not any(_alive(p) for p in pids)
+    pids = {int((tmp_path / f"pid{i}").read_text()) for i in range(5)}
+    assert os.getpid() not in pids and lead not in pids  # each job in a child forked from the lead
+    assert not any(_alive(p) for p in pids | {lead})  # the lead reaps its children, the caller the lead
+
+
+def _rendezvous(mine, other):
+    """Wait (at most 60 s) until ``other`` exists, after creating ``mine``: returns only when both jobs run at
+    the same time."""
+    import time
+
+    mine.write_text("here")
+    end = time.monotonic() + 60
+    while not other.exists():
+        if time.monotonic() > end:
+            raise TimeoutError(f"{other.name} never appeared: the jobs did not run side by side")
+        time.sleep(0.005)
+
+
+def test_jobs_are_drawn_side_by_side(tmp_path):
+    """Two jobs of FigureWorkers(2) run at the same time: each waits for the other to start."""
+    a, b = tmp_path / "a", tmp_path / "b"
+    with figjobs.FigureWorkers(2) as fw:
+        fw.submit(_rendezvous, a, b)
+        fw.submit(_rendezvous, b, a)
+        fw.wait()
+
+
+def _check_array(path, x, expect_sum):
+    import numpy as np
+
+    assert float(np.sum(x)) == expect_sum, "the job's array differs from the one submitted"
+    x[0] = -1.0  # writable (copy-on-write: the caller's array is not touched)
+    path.write_text(f"{x.flags.c_contiguous} {x.ctypes.data % 8}")
+
+
+@pytest.mark.parametrize("memfd", [True, False])
+def test_arrays_reach_the_job_whole(tmp_path, monkeypatch, memfd):
+    """A job's arrays arrive equal, writable and aligned, through the shared-memory file (written once for two
+    jobs that share it) or, without memfd, in band through the pipe."""
+    import numpy as np
+
+    if not memfd:
+        monkeypatch.delattr(os, "memfd_create", raising=False)
+    x = np.random.default_rng(0).standard_normal(300_001)
+    s = float(np.sum(x))
+    with figjobs.FigureWorkers(2) as fw:
+        fw.submit(_check_array, tmp_path / "1", x, s)
+        fw.submit(_check_array, tmp_path / "2", x, s)
+        fw.wait()
+        assert fw._end == (x.nbytes if memfd else 0)  # one copy of the shared array
+    assert (tmp_path / "1").read_text() == (tmp_path / "2").read_text() == "True 0"
+    assert float(np.sum(x)) == s  # the caller's array unchanged
+
+
+def test_a_job_that_cannot_be_pickled_runs_in_line(tmp_path):
+    with figjobs.FigureWorkers(1) as fw:
+        fw.submit(lambda: _pid_into(tmp_path / "pid"))
+        fw.wait()
+    assert int((tmp_path / "pid").read_text()) == os.getpid()
 
 
 def test_a_jobs_exception_is_raised_by_wait():
@@ -47,12 +123,25 @@ def test_a_jobs_exception_is_raised_by_wait():
             fw.wait()
 
 
+def _pid_then_sleep(path):
+    _pid_into(path)
+    __import__("time").sleep(30)
+
+
 def test_abort_kills_an_unfinished_worker(tmp_path):
+    """abort() kills the lead and the job's child at once (their own process group), without waiting for the job."""
     fw = figjobs.FigureWorkers(1).__enter__()
-    pid = fw._procs[0][0]
-    fw.submit(__import__("time").sleep, 30)
-    fw.abort()  # returns at once: the worker is killed, not waited for
-    assert not _alive(pid)
+    lead = fw._procs[0][0]
+    fw.submit(_pid_then_sleep, tmp_path / "pid")
+    import time
+
+    end = time.monotonic() + 60
+    while not (tmp_path / "pid").exists() and time.monotonic() < end:
+        time.sleep(0.01)
+    child = int((tmp_path / "pid").read_text())
+    fw.abort()  # returns at once: the lead and the job are killed, not waited for
+    assert not _alive(lead)
+    assert _gone_soon(child)
 
 
 def test_bad_worker_count_is_one_line(monkeypatch):
@@ -104,4 +193,60 @@ def test_a_jobs_import_error_reaches_the_caller_with_its_message():
     with figjobs.FigureWorkers(1) as fw:
         fw.submit(_import_missing)
         with pytest.raises(ModuleNotFoundError, match="geosmc_no_such_module_for_the_test"):
+            fw.wait()
+
+
+def _check_columns(path, cols, expect):
+    import numpy as np
+
+    for c, e in zip(cols, expect):
+        assert np.array_equal(c, e), "a column differs from the one submitted"
+    path.write_text("ok")
+
+
+def test_strided_columns_go_once_through_shared_memory(tmp_path):
+    """Columns of one record array (the FMU master's result series are such views) reach the job equal, and
+    their base is written to the shared-memory file once, for every column and both jobs."""
+    import numpy as np
+
+    rec = np.random.default_rng(1).standard_normal((100_001, 7))
+    cols = [rec[:, j] for j in range(7)]
+    expect = [c.copy() for c in cols]
+    with figjobs.FigureWorkers(2) as fw:
+        if fw._shm is None:
+            pytest.skip("no memfd on this system")
+        fw.submit(_check_columns, tmp_path / "1", cols, expect[:3])
+        fw.submit(_check_columns, tmp_path / "2", cols[3:], expect[3:])
+        fw.wait()
+        # the base once, then each job's contiguous expected copies, each at a 64-byte boundary
+        sizes = [rec.nbytes] + [e.nbytes for e in expect]
+        assert fw._end <= sum(-(-n // 64) * 64 for n in sizes)
+        assert fw._end >= sum(sizes)
+    assert (tmp_path / "1").read_text() == (tmp_path / "2").read_text() == "ok"
+
+
+def _square_later(x, pause):
+    __import__("time").sleep(pause)
+    return x * x
+
+
+@pytest.mark.parametrize("workers", [0, 1, 3])
+def test_wait_returns_the_values_in_submission_order(workers):
+    """Values come back in the order the jobs were submitted, whatever the order they finish in (the first job
+    sleeps longest), in line and in workers; each wait() answers for the jobs since the previous one."""
+    with figjobs.FigureWorkers(workers) as fw:
+        for i, pause in enumerate((0.3, 0.0, 0.1)):
+            fw.submit(_square_later, i + 2, pause)
+        assert fw.wait() == [4, 9, 16]
+        fw.submit(_square_later, 5, 0.0)
+        assert fw.wait() == [25]
+
+
+@pytest.mark.parametrize("workers", [0, 2])
+def test_the_first_failing_job_in_submission_order_is_raised(workers):
+    with figjobs.FigureWorkers(workers) as fw:
+        fw.submit(_square_later, 2, 0.0)
+        fw.submit(_fail, "first")
+        fw.submit(_fail, "second")
+        with pytest.raises(ValueError, match="^first$"):
             fw.wait()
