@@ -250,3 +250,15 @@ def test_the_first_failing_job_in_submission_order_is_raised(workers):
         fw.submit(_fail, "second")
         with pytest.raises(ValueError, match="^first$"):
             fw.wait()
+
+
+def test_report_figures_from_workers_are_the_in_line_ones():
+    """The report's figures (analysis.spec_cases.spec_figures) drawn by the workers are byte for byte the
+    in-line ones, under the same names."""
+    from geosmc.analysis.spec_cases import case_from_spec, spec_figures
+
+    cases = [case_from_spec(load_spec("spacecraft_slew"), quick=True)]
+    inline = spec_figures(cases)
+    assert set(inline) >= {"poles"}
+    with figjobs.FigureWorkers(2) as fw:
+        assert spec_figures(cases, fw) == inline
