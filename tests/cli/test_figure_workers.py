@@ -262,3 +262,19 @@ def test_report_figures_from_workers_are_the_in_line_ones():
     assert set(inline) >= {"poles"}
     with figjobs.FigureWorkers(2) as fw:
         assert spec_figures(cases, fw) == inline
+
+
+def _shapes(path, *arrays):
+    path.write_text(" ".join(str(a.shape) for a in arrays))
+
+
+def test_empty_arrays_reach_the_job(tmp_path):
+    """Empty arrays, alone in the shared-memory file or beside others, arrive as empty arrays."""
+    import numpy as np
+
+    with figjobs.FigureWorkers(1) as fw:
+        fw.submit(_shapes, tmp_path / "1", np.zeros(0), np.zeros((0, 3)))
+        fw.submit(_shapes, tmp_path / "2", np.zeros(0), np.ones(5))
+        fw.wait()
+    assert (tmp_path / "1").read_text() == "(0,) (0, 3)"
+    assert (tmp_path / "2").read_text() == "(0,) (5,)"
