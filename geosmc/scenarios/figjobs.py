@@ -136,7 +136,9 @@ def _unpack(job, shm: int):
 
     data, spans = job
     buffers = []
-    if spans:
+    if spans and os.fstat(shm).st_size == 0:  # (empty arrays only: nothing to map)
+        buffers = [memoryview(bytearray(n)) for _, n in spans]
+    elif spans:
         mm = mmap.mmap(shm, 0, access=mmap.ACCESS_COPY)  # the file as written so far (every span of this job)
         view = memoryview(mm)
         buffers = [view[o:o + n] for o, n in spans]

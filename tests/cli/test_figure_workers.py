@@ -274,6 +274,7 @@ def test_empty_arrays_reach_the_job(tmp_path):
 
     with figjobs.FigureWorkers(1) as fw:
         fw.submit(_shapes, tmp_path / "1", np.zeros(0), np.zeros((0, 3)))
+        fw.wait()  # (the file is still empty when the first job maps it)
         fw.submit(_shapes, tmp_path / "2", np.zeros(0), np.ones(5))
         fw.wait()
     assert (tmp_path / "1").read_text() == "(0,) (0, 3)"
