@@ -15,10 +15,8 @@
  */
 #include <math.h>
 #include "model.h"
-
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
+#include "rotor.h"
+#include "rules.h"
 
 #define AUX_I    0
 #define AUX_IINV 1
@@ -27,57 +25,36 @@
 
 int model_check_parameters(ModelInstance *M) {
     static const unsigned vr[] = {VR_J, VR_Js, VR_h_int};
-    unsigned k;
-    int bad = 0;
-    for (k = 0; k < sizeof vr / sizeof vr[0]; k++)
-        if (!(M->r[vr[k]] > 0.0)) {
-            LOG_ERROR(M, "parameter %s must be > 0 (got %g)", REAL_NAME[vr[k]], M->r[vr[k]]);
-            bad = 1;
-        }
-    if (!(M->r[VR_tau_max] >= 0.0)) {
-        LOG_ERROR(M, "parameter tau_max must be >= 0 (0 = off, got %g)", M->r[VR_tau_max]);
-        bad = 1;
-    }
-    if (!bad) {  /* derived: M = J Js/(J + Js) > 0 and finite (the ranges bound it; checked all the same) */
-        double I = M->r[VR_J] + M->r[VR_Js], Mm = M->r[VR_J] * M->r[VR_Js] / I;
-        if (!(Mm > 0.0) || !isfinite(1.0 / Mm)) {
-            LOG_ERROR(M, "parameters J, Js give a reduced inertia M = J Js/(J + Js) = %g that is not positive "
-                      "with a finite inverse", Mm);
-            bad = 1;
-        }
-    }
+    int bad = check_positive_params(M, vr, sizeof vr / sizeof vr[0]);
+    bad |= check_tau_max(M);
+    /* derived: M = J Js/(J + Js) > 0 and finite (the ranges bound it; checked all the same) */
+    if (!bad) bad = rotor_check_inertia(M, M->r[VR_J], M->r[VR_Js], 0);
     return bad;
 }
 
 void model_initialize(ModelInstance *M) {
-    double J = M->r[VR_J], Js = M->r[VR_Js], I = J + Js;
-    M->aux[AUX_I] = I;
-    M->aux[AUX_IINV] = 1.0 / I;
-    M->aux[AUX_A] = Js / I;
-    M->aux[AUX_M] = J * Js / I;
+    double Js = M->r[VR_Js];
+    RotorInertia r = rotor_inertia(M->r[VR_J], Js);
+    M->aux[AUX_I] = r.I;
+    M->aux[AUX_IINV] = r.Iinv;
+    M->aux[AUX_A] = r.A;
+    M->aux[AUX_M] = r.M;
     M->r[VR_theta_raw] = M->r[VR_theta0];
     M->r[VR_phi] = 0.0;
     M->r[VR_phi_dot] = M->r[VR_phi_dot0];
-    M->r[VR_p] = I * M->r[VR_Omega0] + Js * M->r[VR_phi_dot0];
-}
-
-static double wrap_pi(double x) {
-    double s = sin(x), c = cos(x);
-    if (s == 0.0 && c < 0.0) return M_PI;  /* the cut locus: +pi, as SO2.log */
-    return atan2(s, c);
+    M->r[VR_p] = r.I * M->r[VR_Omega0] + Js * M->r[VR_phi_dot0];
 }
 
 int model_evaluate(ModelInstance *M) {
     double J = M->r[VR_J], Js = M->r[VR_Js], tmax = M->r[VR_tau_max];
     double A = M->aux[AUX_A], Iinv = M->aux[AUX_IINV], Mm = M->aux[AUX_M];
-    double pd = M->r[VR_phi_dot], p = M->r[VR_p], t = M->r[VR_tau];
+    double pd = M->r[VR_phi_dot], p = M->r[VR_p], t = clip_sym(M->r[VR_tau], tmax);
     double Om = -A * pd + Iinv * p;
-    if (tmax > 0.0) { if (t > tmax) t = tmax; if (t < -tmax) t = -tmax; }
     M->r[VR_der_theta_raw] = Om;
     M->r[VR_der_phi] = pd;
     M->r[VR_der_phi_dot] = t / Mm;
     M->r[VR_der_p] = 0.0;
-    M->r[VR_theta] = wrap_pi(M->r[VR_theta_raw]);
+    M->r[VR_theta] = so2_angle(cos(M->r[VR_theta_raw]), sin(M->r[VR_theta_raw]));   /* wrapped, SO2.log */
     M->r[VR_Omega] = Om;
     M->r[VR_tau_eff] = t;
     M->r[VR_energy] = 0.5 * J * Om * Om + 0.5 * Js * (Om + pd) * (Om + pd);

@@ -36,6 +36,7 @@
 #include "model.h"
 #include "so3.h"
 #include "spacecraft_inertia.h"
+#include "rules.h"
 
 #define K_Q 1.0
 /* aux layout */
@@ -115,8 +116,7 @@ int model_evaluate(ModelInstance *M) {
     for (i = 0; i < 3; i++) pdot[i] += text[i];
 
     for (i = 0; i < 3; i++) {
-        double t = M->r[VR_tau + i];
-        if (tmax > 0.0) { if (t > tmax) t = tmax; if (t < -tmax) t = -tmax; }
+        double t = clip_sym(M->r[VR_tau + i], tmax);
         if (pdmax > 0.0 && fabs(pd[i]) >= pdmax && t * pd[i] > 0.0) t = 0.0;
         tau[i] = t;
         tfr[i] = M->r[VR_friction_viscous + i] * pd[i];

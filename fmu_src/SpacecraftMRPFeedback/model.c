@@ -16,6 +16,7 @@
 #include "model.h"
 #include "so3.h"
 #include "spacecraft_inertia.h"
+#include "rules.h"
 
 /* K_I: symmetric (1e-12 relative) and positive semidefinite (every principal minor >= 0); nonzero only in CS */
 static int check_integral_gain(ModelInstance *M) {
@@ -120,7 +121,7 @@ int model_evaluate(ModelInstance *M) {
     for (i = 0; i < 3; i++) {
         tau[i] = M->aux[0] != 0.0 ? -((-K * sg[i] - Pdw[i] + b[i] + c[i]) - PKz[i])
                                   : -(-K * sg[i] - Pdw[i] + b[i] + c[i]);
-        if (tmax > 0.0) { if (tau[i] > tmax) tau[i] = tmax; if (tau[i] < -tmax) tau[i] = -tmax; }
+        tau[i] = clip_sym(tau[i], tmax);
         if (!isfinite(tau[i])) { LOG_ERROR(M, "output tau[%d] would be non-finite", i + 1); return -1; }
     }
     {

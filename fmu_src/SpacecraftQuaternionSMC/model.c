@@ -12,6 +12,7 @@
 #include "model.h"
 #include "so3.h"
 #include "spacecraft_inertia.h"
+#include "rules.h"
 
 int model_check_parameters(ModelInstance *M) {
     int i, bad = check_inertia3(M, &M->r[VR_J], "J");
@@ -61,7 +62,7 @@ int model_evaluate(ModelInstance *M) {
     v3_cross(Om, p, b);                    /* Omega x p */
     for (i = 0; i < 3; i++) {
         tau[i] = -b[i] + c[i] - Ja[i];
-        if (tmax > 0.0) { if (tau[i] > tmax) tau[i] = tmax; if (tau[i] < -tmax) tau[i] = -tmax; }
+        tau[i] = clip_sym(tau[i], tmax);
         if (!isfinite(tau[i])) { LOG_ERROR(M, "output tau[%d] would be non-finite", i + 1); return -1; }
     }
     {

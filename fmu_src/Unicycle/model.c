@@ -11,22 +11,14 @@
  */
 #include <math.h>
 #include "model.h"
+#include "rules.h"
 
 #define AUX_MINV 0  /* 4, row-major */
 
 int model_check_parameters(ModelInstance *M) {
     static const unsigned vr[] = {VR_mu, VR_J_R, VR_J_sigma, VR_rho, VR_d, VR_h_int};
-    unsigned k;
-    int bad = 0;
-    for (k = 0; k < sizeof vr / sizeof vr[0]; k++)
-        if (!(M->r[vr[k]] > 0.0)) {
-            LOG_ERROR(M, "parameter %s must be > 0 (got %g)", REAL_NAME[vr[k]], M->r[vr[k]]);
-            bad = 1;
-        }
-    if (!(M->r[VR_tau_max] >= 0.0)) {
-        LOG_ERROR(M, "parameter tau_max must be >= 0 (0 = off, got %g)", M->r[VR_tau_max]);
-        bad = 1;
-    }
+    int bad = check_positive_params(M, vr, sizeof vr / sizeof vr[0]);
+    bad |= check_tau_max(M);
     if (!bad) {
         /* derived: Mbar = [[m11, m12], [m12, m11]] must be invertible in floating point (cond <= 1e8) */
         double mu = M->r[VR_mu], JR = M->r[VR_J_R], Js = M->r[VR_J_sigma], rho = M->r[VR_rho], d = M->r[VR_d];
@@ -62,13 +54,9 @@ void model_initialize(ModelInstance *M) {
 int model_evaluate(ModelInstance *M) {
     double rho = M->r[VR_rho], d = M->r[VR_d];
     double s1 = M->r[VR_sigma_dot_1], s2 = M->r[VR_sigma_dot_2], th = M->r[VR_theta];
-    double t1 = M->r[VR_tau_1], t2 = M->r[VR_tau_2], tmax = M->r[VR_tau_max];
+    double tmax = M->r[VR_tau_max], t1 = clip_sym(M->r[VR_tau_1], tmax), t2 = clip_sym(M->r[VR_tau_2], tmax);
     const double *Mi = &M->aux[AUX_MINV];
     double nu = 0.5 * rho * (s1 + s2), om = 0.5 * rho / d * (s1 - s2);
-    if (tmax > 0.0) {
-        if (t1 > tmax) t1 = tmax; else if (t1 < -tmax) t1 = -tmax;
-        if (t2 > tmax) t2 = tmax; else if (t2 < -tmax) t2 = -tmax;
-    }
     M->r[VR_tau_applied_1] = t1;
     M->r[VR_tau_applied_2] = t2;
     M->r[VR_nu] = nu;

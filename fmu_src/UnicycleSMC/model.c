@@ -37,6 +37,7 @@
 #include <math.h>
 #include "model.h"
 #include "se2.h"
+#include "rules.h"
 
 #define AUX_MBAR 0  /* 4 */
 
@@ -45,13 +46,7 @@ enum { KIN_PAPER = 1, KIN_SMOOTH = 2 };
 int model_check_parameters(ModelInstance *M) {
     static const unsigned pos[] = {VR_mu, VR_J_R, VR_J_sigma, VR_rho, VR_d, VR_lambda, VR_k_s, VR_k_1, VR_k_2,
                                    VR_smooth_k_1, VR_smooth_k_2, VR_k_12, VR_c_nu, VR_c_omega};
-    unsigned k;
-    int bad = 0, kin = M->i[VRI_kinematic];
-    for (k = 0; k < sizeof pos / sizeof pos[0]; k++)
-        if (!(M->r[pos[k]] > 0.0)) {
-            LOG_ERROR(M, "parameter %s must be > 0 (got %g)", REAL_NAME[pos[k]], M->r[pos[k]]);
-            bad = 1;
-        }
+    int bad = check_positive_params(M, pos, sizeof pos / sizeof pos[0]), kin = M->i[VRI_kinematic];
     if (kin != KIN_PAPER && kin != KIN_SMOOTH) {
         LOG_ERROR(M, "parameter kinematic must be 1 (the paper's SE(2) controller) or 2 (smooth_smc), got %d", kin);
         bad = 1;

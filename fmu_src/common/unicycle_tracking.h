@@ -10,6 +10,7 @@
 #include <math.h>
 #include "model.h"
 #include "se2.h"
+#include "rules.h"
 
 #define AUX_MBAR 0  /* 4 */
 
@@ -24,10 +25,7 @@ static inline void unicycle_tracking_initialize(ModelInstance *M) {
 }
 
 static inline int check_positive(ModelInstance *M, const unsigned *vr, unsigned n) {
-    unsigned k;
-    int bad = 0;
-    for (k = 0; k < n; k++)
-        if (!(M->r[vr[k]] > 0.0)) { LOG_ERROR(M, "parameter %s must be > 0 (got %g)", REAL_NAME[vr[k]], M->r[vr[k]]); bad = 1; }
+    int bad = check_positive_params(M, vr, n);
     if (!(M->r[VR_c_V] >= 0.0)) { LOG_ERROR(M, "parameter c_V must be >= 0 (got %g)", M->r[VR_c_V]); bad = 1; }
     if (!(M->r[VR_tau_max] >= 0.0)) { LOG_ERROR(M, "parameter tau_max must be >= 0 (0 = off)"); bad = 1; }
     return bad;
@@ -84,7 +82,7 @@ static inline int inner_loop(ModelInstance *M, const double xc[3], const double 
     tau[0] = Mb[0] * a[0] + Mb[1] * a[1] + w_V * (-0.5 * rho * b[0] - 0.5 * rho / d * b[2]);
     tau[1] = Mb[2] * a[0] + Mb[3] * a[1] + w_V * (-0.5 * rho * b[0] + 0.5 * rho / d * b[2]);
     for (i = 0; i < 2; i++) {
-        if (tmax > 0.0) { if (tau[i] > tmax) tau[i] = tmax; if (tau[i] < -tmax) tau[i] = -tmax; }
+        tau[i] = clip_sym(tau[i], tmax);
         if (!isfinite(tau[i])) { LOG_ERROR(M, "output tau[%d] would be non-finite", i + 1); return -1; }
     }
     Me[0] = Mb[0] * e[0] + Mb[1] * e[1];
