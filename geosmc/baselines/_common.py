@@ -1,5 +1,6 @@
-"""Pieces shared by the baseline laws: the diagnostics dict the simulator records, the body-torque → wheel-torque map
-of the three-wheel spacecraft, and the unicycle's torque-level inner loop.
+"""Pieces shared by the baseline laws: their base class (``BaselineLaw``: the model, the gains, the call), the
+gains' range checks (``MatchedRates``), the diagnostics dict the simulator records, the body-torque → wheel-torque
+map of the three-wheel spacecraft, and the unicycle's torque-level inner loop.
 
 Every baseline law has the interface of geosmc.control.SlidingModeTracking: attributes ``system`` and ``gains``
 (with ``lambda_``, ``k_s``, ``tau_max`` so that geosmc.simulate.record can store them; for a baseline ``lambda_`` and
@@ -35,6 +36,37 @@ class MatchedRates:
     def k_s(self):
         return getattr(self, "k_s_inner", self.rates[1])
 
+    def _check(self, check, *names) -> None:
+        """Each field of ``names`` through ``check(name, value)`` (geosmc.validation: positive, nonnegative, …),
+        which names the gain in its ValueError; the checked value is stored (a frozen dataclass's field)."""
+        for n in names:
+            object.__setattr__(self, n, check(n, getattr(self, n)))
+
+
+class BaselineLaw:
+    """What every baseline law's object holds: ``system`` (the law's model of the plant) and ``gains``, and
+    ``law(g, r, ṙ, p, ref)`` = ``evaluate(...)[0]``. A subclass says which plant it needs: ``accepts(system)`` and
+    the phrase ``needs`` of the ValueError for any other."""
+
+    name = "baseline"
+    needs = "its plant"
+
+    def __init__(self, system, gains):
+        if not self.accepts(system):
+            raise ValueError(f"system: {type(self).__name__} needs {self.needs}")
+        self.system = system
+        self.gains = gains
+
+    @staticmethod
+    def accepts(system) -> bool:
+        return True
+
+    def __call__(self, g, r, rdot, p, ref):
+        return self.evaluate(g, r, rdot, p, ref)[0]
+
+    def evaluate(self, g, r, rdot, p, ref, *, check: bool = True):
+        raise NotImplementedError
+
 
 def check_inputs(g, r, rdot, p, ref):
     for name, v in (("g", g), ("r", r), ("rdot", rdot), ("p", p), ("g_d", ref.g_d), ("xi_d", ref.xi_d),
@@ -69,6 +101,18 @@ def clip(tau, tau_max: float):
 
 # ---------------------------------------------------------------------------------------------------------------
 # spacecraft
+class SpacecraftBaseline(BaselineLaw):
+    """A baseline law of the three-wheel spacecraft (SO(3) × T³, a model with the hub inertia ``J``)."""
+
+    needs = "a Spacecraft (SO(3) × T³)"
+
+    @staticmethod
+    def accepts(system) -> bool:
+        from ..lie import SO3
+
+        return getattr(system, "group", None) is SO3 and hasattr(system, "J")
+
+
 def spacecraft_rates(sc, R, phi_dot, p, ref):
     """(R_e, Ω, δω, ω_r, ω̇_r) in the body frame: R_e = R_dᵀR, ω_r = R_eᵀω_d, ω̇_r = R_eᵀω̇_d (the inertial
     derivative of the reference rate, expressed in the body frame)."""
@@ -127,23 +171,19 @@ def unicycle_inner_loop(uni, xi_c, xi_c_dot, sigma_dot, k_s: float, c_V: float, 
     return tau, e, 0.5 * eMe, -k_s * eMe
 
 
-class UnicycleBackstepping:
+class UnicycleBackstepping(BaselineLaw):
     """A kinematic unicycle tracker ξ_c(e) with the torque-level inner loop ``unicycle_inner_loop``: what Kanayama's
     and Samson's laws share. A subclass sets ``name`` and implements ``outer(e, e_dot, xi_d, xi_d_dot)`` returning
     (ξ_c, ξ̇_c, b = ∂V̇/∂ξ, w_V the weight of V in W, V, V̇ along ξ = ξ_c)."""
 
     name = "unicycle_backstepping"
+    needs = "the Unicycle (SE(2) × T², nonholonomic)"
 
-    def __init__(self, system, gains):
+    @staticmethod
+    def accepts(system) -> bool:
         from ..lie import SE2
 
-        if getattr(system, "group", None) is not SE2 or not getattr(system, "constrained", False):
-            raise ValueError(f"system: {type(self).__name__} needs the Unicycle (SE(2) × T², nonholonomic)")
-        self.system = system
-        self.gains = gains
-
-    def __call__(self, g, r, rdot, p, ref):
-        return self.evaluate(g, r, rdot, p, ref)[0]
+        return getattr(system, "group", None) is SE2 and bool(getattr(system, "constrained", False))
 
     def outer(self, e, e_dot, xi_d, xi_d_dot):
         raise NotImplementedError
@@ -160,8 +200,7 @@ class UnicycleBackstepping:
         e_dot = robot_frame_error_rate(e, xi, xi_d)
         xi_c, xi_c_dot, b, w_V, V, Vdot_c = self.outer(e, e_dot, xi_d, xi_d_dot)
         tau, e_v, Wv, dWv = unicycle_inner_loop(uni, xi_c, xi_c_dot, rdot, gn.k_s_inner, w_V, b)
-        if gn.tau_max > 0:
-            tau = np.clip(tau, -gn.tau_max, gn.tau_max)
+        tau = clip(tau, gn.tau_max)
         g_e = SE2.multiply(SE2.inverse(ref.g_d), g)
         xi_e = xi - SE2.adjoint(SE2.inverse(g_e)) @ xi_d
         diag = make_diag(SE2, g_e, xi, xi_e, xi_d, tau, e_v, V, w_V * V + Wv, w_V * Vdot_c + dWv,

@@ -54,10 +54,8 @@ class KanayamaGains(MatchedRates):
     rates: tuple = (math.nan, math.nan)
 
     def __post_init__(self):
-        for n in ("K_x", "K_y", "K_theta", "k_s_inner"):
-            object.__setattr__(self, n, positive(n, getattr(self, n)))
-        object.__setattr__(self, "c_V", nonnegative("c_V", self.c_V))
-        object.__setattr__(self, "tau_max", nonnegative("tau_max", self.tau_max))
+        self._check(positive, "K_x", "K_y", "K_theta", "k_s_inner")
+        self._check(nonnegative, "c_V", "tau_max")
 
     def as_dict(self) -> dict:
         return {"K_x": self.K_x, "K_y": self.K_y, "K_theta": self.K_theta, "k_s": self.k_s_inner, "c_V": self.c_V,
@@ -94,9 +92,6 @@ class KanayamaTracking(UnicycleBackstepping):
     gains : KanayamaGains
     """
     name = "kanayama"
-
-    def __init__(self, system, gains: KanayamaGains):
-        super().__init__(system, gains)
 
     def outer(self, e, e_dot, xi_d, xi_d_dot):
         gn = self.gains

@@ -32,7 +32,7 @@ import numpy as np
 
 from ..lie import SO3
 from ..validation import finite_array, nonnegative, positive
-from ._common import MatchedRates, check_inputs, clip, make_diag, spacecraft_rates
+from ._common import MatchedRates, SpacecraftBaseline, check_inputs, clip, make_diag, spacecraft_rates
 
 
 def mrp_from_quaternion(q) -> np.ndarray:
@@ -130,7 +130,7 @@ class MRPFeedbackGains(MatchedRates):
     integral_limit: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "K", positive("K", self.K))
+        self._check(positive, "K")
         from ..validation import spd_matrix
 
         object.__setattr__(self, "P", spd_matrix("P", np.atleast_2d(self.P) if np.ndim(self.P) == 2
@@ -144,8 +144,7 @@ class MRPFeedbackGains(MatchedRates):
             raise ValueError(f"K_I: must be a finite symmetric positive-semidefinite (3, 3) matrix (1/s), "
                              f"got {KI.tolist()}")
         object.__setattr__(self, "K_I", KI)
-        object.__setattr__(self, "tau_max", nonnegative("tau_max", self.tau_max))
-        object.__setattr__(self, "integral_limit", nonnegative("integral_limit", self.integral_limit))
+        self._check(nonnegative, "tau_max", "integral_limit")
 
     def as_dict(self) -> dict:
         d = {"K": self.K, "P": self.P.tolist(), "K_I": self.K_I.tolist(), "tau_max": self.tau_max,
@@ -162,7 +161,7 @@ def integral_update(integral, sigma, K: float, h: float, limit: float = 0.0) -> 
     return np.clip(out, -limit, limit) if limit > 0 else out
 
 
-class MRPFeedback:
+class MRPFeedback(SpacecraftBaseline):
     """The MRP feedback attitude law, τ = law(R, φ, φ̇, p, reference) for :class:`geosmc.systems.Spacecraft`.
 
     With ``K_I`` ≠ 0 it carries a sampled-data controller state (the integral K∫σ dt, see the module docstring).
@@ -181,15 +180,6 @@ class MRPFeedback:
 
     name = "mrp_pd"
     controller_state_size = 3  # the integral I = K∫σ dt when K_I ≠ 0 (see the module docstring)
-
-    def __init__(self, system, gains: MRPFeedbackGains):
-        if getattr(system, "group", None) is not SO3 or not hasattr(system, "J"):
-            raise ValueError("system: MRPFeedback needs a Spacecraft (SO(3) × T³)")
-        self.system = system
-        self.gains = gains
-
-    def __call__(self, g, r, rdot, p, ref):
-        return self.evaluate(g, r, rdot, p, ref)[0]
 
     # --- sampled-data controller state (geosmc.simulate calls these when initial_controller_state() is not None)
     def initial_controller_state(self):

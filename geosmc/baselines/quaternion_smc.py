@@ -20,7 +20,7 @@ import numpy as np
 
 from ..lie import SO3
 from ..validation import nonnegative, positive
-from ._common import MatchedRates, check_inputs, clip, make_diag, spacecraft_rates
+from ._common import MatchedRates, SpacecraftBaseline, check_inputs, clip, make_diag, spacecraft_rates
 
 
 @dataclass(frozen=True)
@@ -54,10 +54,8 @@ class QuaternionSMCGains(MatchedRates):
     rates: tuple = (math.nan, math.nan)
 
     def __post_init__(self):
-        object.__setattr__(self, "k", positive("k", self.k))
-        object.__setattr__(self, "G", positive("G", self.G))
-        object.__setattr__(self, "epsilon", positive("epsilon", self.epsilon))
-        object.__setattr__(self, "tau_max", nonnegative("tau_max", self.tau_max))
+        self._check(positive, "k", "G", "epsilon")
+        self._check(nonnegative, "tau_max")
 
     def as_dict(self) -> dict:
         return {"k": self.k, "G": self.G, "epsilon": self.epsilon, "tau_max": self.tau_max,
@@ -69,7 +67,7 @@ def sat(x, eps: float) -> np.ndarray:
     return np.clip(np.asarray(x, float) / eps, -1.0, 1.0)
 
 
-class QuaternionSlidingMode:
+class QuaternionSlidingMode(SpacecraftBaseline):
     """The quaternion sliding-mode attitude law: s = δω + k sign(δq₀) δq₁:₃, ṡ = −G sat(s/ε).
 
     Parameters
@@ -84,15 +82,6 @@ class QuaternionSlidingMode:
         ``system`` is not a spacecraft (SO(3) × T³).
     """
     name = "quaternion_smc"
-
-    def __init__(self, system, gains: QuaternionSMCGains):
-        if getattr(system, "group", None) is not SO3 or not hasattr(system, "J"):
-            raise ValueError("system: QuaternionSlidingMode needs a Spacecraft (SO(3) × T³)")
-        self.system = system
-        self.gains = gains
-
-    def __call__(self, g, r, rdot, p, ref):
-        return self.evaluate(g, r, rdot, p, ref)[0]
 
     def evaluate(self, g, r, rdot, p, ref, *, check: bool = True):
         if check:

@@ -55,10 +55,8 @@ class SamsonGains(MatchedRates):
     rates: tuple = (math.nan, math.nan)
 
     def __post_init__(self):
-        for n in ("zeta", "b", "k_s_inner"):
-            object.__setattr__(self, n, positive(n, getattr(self, n)))
-        object.__setattr__(self, "c_V", nonnegative("c_V", self.c_V))
-        object.__setattr__(self, "tau_max", nonnegative("tau_max", self.tau_max))
+        self._check(positive, "zeta", "b", "k_s_inner")
+        self._check(nonnegative, "c_V", "tau_max")
 
     def as_dict(self) -> dict:
         return {"zeta": self.zeta, "b": self.b, "k_s": self.k_s_inner, "c_V": self.c_V, "tau_max": self.tau_max,
@@ -113,9 +111,6 @@ class SamsonTracking(UnicycleBackstepping):
     gains : SamsonGains
     """
     name = "samson"
-
-    def __init__(self, system, gains: SamsonGains):
-        super().__init__(system, gains)
 
     def outer(self, e, e_dot, xi_d, xi_d_dot):
         gn = self.gains

@@ -1,16 +1,23 @@
 """What every system's FMU loop needs from the master, and nothing about any system: where a model's FMU file is,
-a result's series of one instance, and a controller instance replaced by another controller FMU."""
+the co-simulation of a loop of models, a result's series of one instance, and a controller instance replaced by
+another controller FMU."""
 from __future__ import annotations
 
 from pathlib import Path
 
-from .master import group_series
+from .master import CoSimulation, group_series
 
 
 def fmu_path(fmu_dir, name: str) -> str:
     """The FMU file of model ``name`` in the folder ``fmu_dir`` (a kit resolves a default folder itself:
     ``geosmc.fmus.default_fmu_dir``)."""
     return str(Path(fmu_dir) / f"{name}.fmu")
+
+
+def loop_cosimulation(fmu_dir, models, connections: list, loop: str = "auto") -> CoSimulation:
+    """The (not yet opened) ``CoSimulation`` of FMU ``models`` in the folder ``fmu_dir``, each instance named as its
+    model, wired by ``connections`` [("Inst.output", "Inst.input"), …], with the master's step loop ``loop``."""
+    return CoSimulation({m: fmu_path(fmu_dir, m) for m in models}, connections, loop=loop)
 
 
 def instance_series(res, inst: str) -> dict:

@@ -10,7 +10,7 @@ import numpy as np
 from ..spec.baselines import FMU, GAIN_KEYS, UNICYCLE, is_baseline
 from ..spec.fields import SpecError
 
-__all__ = ["controller_info", "controller_law", "fmu_parameters", "gains_of", "rule_law"]
+__all__ = ["baseline_fmu", "controller_info", "controller_law", "fmu_parameters", "gains_of", "rule_law"]
 
 
 def _geometric_data(spec) -> dict:
@@ -116,3 +116,20 @@ def fmu_parameters(spec, law) -> tuple[str, dict]:
     from ..systems import kit
 
     return kit.get(spec.kind).controller_fmu_of(law)
+
+
+def baseline_fmu(spec) -> tuple[str, dict]:
+    """(controller FMU, its parameters) of the baseline controller.kind of ``spec``: the law
+    :func:`controller_law` builds, through its kit's ``controller_fmu_of`` (:func:`fmu_parameters`).
+
+    Parameters
+    ----------
+    spec : Spec
+        A spec whose controller.kind is a baseline (geosmc.spec.baselines).
+
+    Returns
+    -------
+    (str, dict)
+        The controller FMU's model and {parameter: value}.
+    """
+    return fmu_parameters(spec, controller_law(spec)[0])

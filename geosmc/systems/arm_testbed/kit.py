@@ -14,17 +14,10 @@ from importlib import resources
 
 import numpy as np
 
-from ..kit import Built, SystemKit
+from ..kit import Built
+from ..kit_schema import TableSchemaKit
 
 SPEC = "arm_testbed"
-
-
-def _defaults() -> dict:
-    try:
-        import tomllib
-    except ModuleNotFoundError:  # Python 3.10
-        import tomli as tomllib
-    return tomllib.loads(resources.files(__package__).joinpath(f"{SPEC}.toml").read_text())
 
 
 class HeldPosition:
@@ -39,7 +32,7 @@ class HeldPosition:
         return Reference(self.group.from_vector(self.x + self.v * t), self.v.copy(), np.zeros_like(self.v))
 
 
-class ArmTestbedKit(SystemKit):
+class ArmTestbedKit(TableSchemaKit):
     name = "arm_testbed"
     moved = {"geosmc.systems": "geosmc.systems.arm_testbed"}  # ArmTestbed, as before the kit
     title = "two-link arm on a translating base, (R², +) with a shape-dependent metric (testbed, not in the paper)"
@@ -47,11 +40,14 @@ class ArmTestbedKit(SystemKit):
     fmu_roles = {}
     constrained = False
     spec_dir = resources.files(__package__)
+    default_spec = SPEC
 
-    def _schemas(self):
+    def schema_tables(self) -> dict:
+        """[plant], [controller] by kind, [reference] by kind and [initial] of an arm_testbed spec, the defaults those
+        of the built-in spec ``arm_testbed``."""
         from ...spec.fields import array, positive, real
 
-        d = _defaults()
+        d = self.spec_defaults()
         vec2 = array((2,), real())
         plant = {"a": (positive(), d["plant"]["a"]), "b": (positive(), d["plant"]["b"]),
                  "c": (positive(), d["plant"]["c"]), "I_lock": (array((2,), positive()), d["plant"]["I_lock"]),
@@ -61,40 +57,17 @@ class ArmTestbedKit(SystemKit):
         references = {"hold": {"x": (vec2, d["reference"]["x"])},
                       "line": {"x": (vec2, d["reference"]["x"]), "v": (vec2, [0.0, 0.0])}}
         initial = {k: (vec2, d["initial"][k]) for k in ("x0", "r0", "r_dot0", "p0")}
-        return d, plant, controllers, references, initial
-
-    def schema_tables(self) -> dict:
-        _, plant, controllers, references, initial = self._schemas()
         return {"plant": plant, "controller": controllers, "reference": references, "initial": initial}
 
-    @property
-    def controllers(self):
-        return self._schemas()[2]
-
-    @property
-    def references(self):
-        return self._schemas()[3]
-
-    def validate(self, doc):
-        from ...spec.common import check_kind, check_run
+    def check_plant(self, plant):
+        """The metric positive definite for every shape (a c − c² − b² > 0) and the connection A invertible."""
         from ...spec.fields import SpecError
-        from ...spec.load import check_table
 
-        d, plant_s, ctl_s, ref_s, ini_s = self._schemas()
-        plant = check_table("plant", doc["plant"], plant_s)
         if plant["a"] * plant["c"] - plant["c"] ** 2 - plant["b"] ** 2 <= 0:
             raise SpecError("plant.b: the metric must be positive definite for every shape: need a c − c² − b² > 0, "
                             f"got {plant['a'] * plant['c'] - plant['c'] ** 2 - plant['b'] ** 2:g}")
         if abs(np.linalg.det(np.asarray(plant["A"], float))) < 1e-12:
             raise SpecError("plant.A: the connection must be invertible (det A = 0)")
-        ckind, cpar = check_kind("controller", doc["controller"], ctl_s, d["controller"]["kind"])
-        rkind, rpar = check_kind("reference", doc["reference"], ref_s, d["reference"]["kind"])
-        initial = check_table("initial", doc["initial"], ini_s)
-        run = check_run(doc["run"], d["run"])
-        if run["backend"] == "fmu":
-            raise SpecError('run.backend: system "arm_testbed" has no FMUs; use run.backend = "python"')
-        return {"plant": plant, "controller": {"kind": ckind, **cpar}, "reference": {"kind": rkind, **rpar},
-                "initial": initial, "run": run}
 
     def build(self, spec) -> Built:
         """Plant ``ArmTestbed(a, b, c, I_lock, A)``, the Thm 3.3 law with ξ_u = x, the held or moving base target."""

@@ -75,12 +75,12 @@ def parameters(spec) -> dict:
 def cosimulation(fmu_dir, loop: str = "auto", models=MODELS):
     """The loop as a (not yet opened) ``geosmc.cosim.CoSimulation`` over the FMUs in ``fmu_dir`` (FMI 2.0 or, for
     ``fmu_dir/fmi3``, 3.0); ``models``: e.g. ``models_of(spec)``."""
-    from ...cosim.master import CoSimulation
+    from ...cosim.loops import loop_cosimulation
 
     missing = [m for m in models if not (Path(fmu_dir) / f"{m}.fmu").is_file()]
     if missing:
         raise KitError(f"system 'rotor': FMUs {', '.join(missing)} not found in {fmu_dir} (make fmus)")
-    return CoSimulation({m: str(Path(fmu_dir) / f"{m}.fmu") for m in models}, connections(models), loop=loop)
+    return loop_cosimulation(fmu_dir, models, connections(models), loop)
 
 
 # FMU variable -> result series (the Python run's names); shape-space quantities are (N, 1) as in Python

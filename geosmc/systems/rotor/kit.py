@@ -21,7 +21,8 @@ from importlib import resources
 
 import numpy as np
 
-from ..kit import Built, KitError, SystemKit
+from ..kit import Built, KitError
+from ..kit_schema import TableSchemaKit
 
 SPEC = "rotor_slew"
 # role -> FMU model of the closed loop AngleReference → RotorSMC ⇄ PlanarRotor
@@ -30,15 +31,7 @@ INTEGRAL_FMU = "RotorISMC"  # the controller FMU of controller.kind = "integral_
 REFERENCE_MODES = {"slew": 1, "hold": 2}  # AngleReference's Integer parameter ``mode``
 
 
-def _defaults() -> dict:
-    try:
-        import tomllib
-    except ModuleNotFoundError:  # Python 3.10
-        import tomli as tomllib
-    return tomllib.loads(resources.files(__package__).joinpath(f"{SPEC}.toml").read_text())
-
-
-class RotorKit(SystemKit):
+class RotorKit(TableSchemaKit):
     name = "rotor"
     title = "planar rotor with one reaction wheel, SO(2) × S¹ (the spacecraft of Section 5.1 about one axis)"
     builtin_specs = (SPEC, "rotor_almost_global")
@@ -53,12 +46,15 @@ class RotorKit(SystemKit):
     demo_specs = (SPEC,)
     constrained = False
     spec_dir = resources.files(__package__)
+    default_spec = SPEC
 
     # -- spec schema -------------------------------------------------------------------------------------------
-    def _schemas(self):
+    def schema_tables(self) -> dict:
+        """[plant], [controller] by kind, [reference] by kind and [initial] of a rotor spec, the defaults those of
+        ``rotor_slew``."""
         from ...spec.fields import nonnegative, positive, real
 
-        d = _defaults()
+        d = self.spec_defaults()
         plant = {"J": (positive(), d["plant"]["J"]), "Js": (positive(), d["plant"]["Js"]),
                  "tau_max": (nonnegative(), d["plant"]["tau_max"])}
         rates = {"lambda": (positive(), d["controller"]["lambda"]), "k_s": (positive(), d["controller"]["k_s"])}
@@ -69,32 +65,7 @@ class RotorKit(SystemKit):
                                "T": (positive(), d["reference"]["T"])},
                       "hold": {"theta": (real(), 0.0)}}
         initial = {k: (real(), d["initial"][k]) for k in ("theta0", "Omega0", "phi_dot0")}
-        return d, plant, controllers, references, initial
-
-    def schema_tables(self) -> dict:
-        _, plant, controllers, references, initial = self._schemas()
         return {"plant": plant, "controller": controllers, "reference": references, "initial": initial}
-
-    @property
-    def controllers(self):
-        return self._schemas()[2]
-
-    @property
-    def references(self):
-        return self._schemas()[3]
-
-    def validate(self, doc):
-        from ...spec.common import check_kind, check_run
-        from ...spec.load import check_table
-
-        d, plant_s, ctl_s, ref_s, ini_s = self._schemas()
-        plant = check_table("plant", doc["plant"], plant_s)
-        ckind, cpar = check_kind("controller", doc["controller"], ctl_s, d["controller"]["kind"])
-        rkind, rpar = check_kind("reference", doc["reference"], ref_s, d["reference"]["kind"])
-        initial = check_table("initial", doc["initial"], ini_s)
-        run = check_run(doc["run"], d["run"])
-        return {"plant": plant, "controller": {"kind": ckind, **cpar}, "reference": {"kind": rkind, **rpar},
-                "initial": initial, "run": run}
 
     # -- building ------------------------------------------------------------------------------------------------
     @staticmethod

@@ -10,7 +10,7 @@ __all__ = ["spacecraft_cosim", "spacecraft_fmu", "spacecraft_connections", "spac
 
 import numpy as np
 
-from ...cosim.loops import fmu_path, instance_series, swap_controller
+from ...cosim.loops import instance_series, loop_cosimulation, swap_controller
 from ...cosim.master import CoSimulation
 from .plant import tracking_errors
 from .problem import SpacecraftProblem, _defaults, _env_key, problem_of
@@ -104,8 +104,7 @@ def spacecraft_cosim(fmu_dir=None, loop: str = "auto", sensor: bool = False,
 
         fmu_dir = default_fmu_dir()
     names = ["AttitudeReference", controller, "Spacecraft3RW"] + (["AttitudeSensor"] if sensor else [])
-    return CoSimulation({n: fmu_path(fmu_dir, n) for n in names}, spacecraft_connections(controller, sensor),
-                        loop=loop)
+    return loop_cosimulation(fmu_dir, names, spacecraft_connections(controller, sensor), loop)
 
 
 def spacecraft_parameters(h: float = 1e-2, *, problem: SpacecraftProblem | None = None, **fields) -> dict:

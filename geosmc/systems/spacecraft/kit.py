@@ -3,10 +3,11 @@ schema module of this kit), the plant in ``plant``, the FMUs in fmu_src/{Attitud
 Spacecraft3RW, AttitudeSensor}."""
 from __future__ import annotations
 
-from ..kit import Built, FolderCampaign, SystemKit
+from ..kit import Built, FolderCampaign
+from ..kit_schema import ModuleSchemaKit
 
 
-class SpacecraftKit(FolderCampaign, SystemKit):
+class SpacecraftKit(FolderCampaign, ModuleSchemaKit):
     name = "spacecraft"
     title = "rigid spacecraft with three reaction wheels, SO(3) × T³ (Section 5.1)"
     builtin_specs = ("spacecraft_slew", "spacecraft_track", "spacecraft_almost_global", "spacecraft_robust")
@@ -36,42 +37,8 @@ class SpacecraftKit(FolderCampaign, SystemKit):
     shape_rate_series = "phi_dot"
     modes = {"slew": "spacecraft_slew", "track": "spacecraft_track"}
 
-    @staticmethod
-    def _schema():
-        from . import schema as spacecraft
-
-        return spacecraft
-
-    @property
-    def module(self):
-        """The kit's spec module (schema, runner_kwargs, ROBUSTNESS_INPUTS)."""
-        return self._schema()
-
-    def validate(self, doc):
-        return self._schema().validate(doc)
-
-    @property
-    def controllers(self):
-        return self._schema().CONTROLLERS
-
-    @property
-    def references(self):
-        return self._schema().REFERENCES
-
     def keep_on_kind_change(self, table):
         return ("lambda", "k_s", "J") if table == "controller" else ()
-
-    def describe_kinds(self):
-        from ...spec.common import describe_kinds
-
-        return describe_kinds(self)
-
-    @property
-    def campaign_schema(self):
-        return self._schema().CAMPAIGN
-
-    def check_campaign(self, out, given, plant):
-        self._schema().check_campaign(out, given, plant)
 
     def build(self, spec) -> Built:
         """Plant ``Spacecraft(J, Js)``, the law (geometric SMC on SO3LogController, or the spec's baseline), the
@@ -91,26 +58,8 @@ class SpacecraftKit(FolderCampaign, SystemKit):
         return Built(plant=plant, law=law, reference=S.reference(spec), initial=S.initial_state(spec, plant),
                      actuator=S.actuator(spec))
 
-    def simulate_python(self, spec, **kw):
-        return self._schema().simulate_python(spec, **kw)
-
-    def simulate_fmu(self, spec, fmu_dir, **kw):
-        return self._schema().simulate_fmu(spec, fmu_dir, **kw)
-
-    def robustness(self, spec):
-        """The runner keywords of ``runner_kwargs`` that ROBUSTNESS_INPUTS names and the spec turns on."""
-        import copy
-
-        S = self._schema()
-        kw = S.runner_kwargs(spec)
-        return {k: copy.deepcopy(kw[k]) for k, off in S.ROBUSTNESS_INPUTS.items()
-                if k in kw and kw[k] not in (off, None, {})}
-
     def controller_model(self, spec):
         return self._schema().controller_model(spec)
-
-    def sensor(self, spec):
-        return self._schema().sensor(spec)
 
     def _make_baselines(self):
         from ...baselines import MRPFeedback, QuaternionSlidingMode
@@ -126,10 +75,6 @@ class SpacecraftKit(FolderCampaign, SystemKit):
             # integral_limit = schema.INTEGRAL_KEYS' (docs/integral_smc.md)
             "integral_smc": lambda S, a, b, tau_max, ctx: _integral_smc(S, ctx["geometric"], tau_max),
         }
-
-    @property
-    def robustness_off(self):
-        return dict(self._schema().ROBUSTNESS_INPUTS)
 
     def robustness_kwargs(self, plant, model, h, **inputs):
         from .twin import spacecraft_robustness
@@ -172,8 +117,6 @@ class SpacecraftKit(FolderCampaign, SystemKit):
         return continuous(spec)
 
     def controller_info(self, spec):
-        from ...route.baselines import controller_info
-
         if spec["controller"]["kind"] == "integral_smc":
             S = self._schema()
             g, src = S.integral_gains(spec)
@@ -183,7 +126,7 @@ class SpacecraftKit(FolderCampaign, SystemKit):
                 gains["J"], src = spec["controller"]["J"], dict(src, J="spec")
             return {"kind": "integral_smc", "fmu": S.INTEGRAL_FMU, "gains": gains, "gain_source": src,
                     "rule": {"k_i": "k_s/4 when absent (critically damped PI reaching law)"}}
-        return controller_info(spec)
+        return super().controller_info(spec)
 
     def run_meta(self, spec, res):
         return {"margins": self._schema().margins(spec, res)}
@@ -238,26 +181,19 @@ class SpacecraftKit(FolderCampaign, SystemKit):
         """The map spacecraft_fmu builds: a baseline controller.kind's controller FMU, or integral_smc's
         SpacecraftISMC, in SpacecraftSMC's place (the FMU backend's map)."""
         from ...cosim.loops import swap_controller
-        from ...spec.baselines import is_baseline
         from .fmu import spacecraft_parameters
         from .problem import SpacecraftProblem
 
-        S, kind = self._schema(), spec["controller"]["kind"]
+        S = self._schema()
         P = spacecraft_parameters(spec["run"]["h"], problem=SpacecraftProblem.from_spec(spec))
-        if kind == "integral_smc":
-            P = swap_controller(P, "SpacecraftSMC", S.integral_fmu_parameters(S.integral_law(spec)))[1]
-        elif is_baseline(kind):
-            from ...route import baselines
-
-            P = swap_controller(P, "SpacecraftSMC", baselines.fmu_parameters(spec, baselines.controller_law(spec)[0]))[1]
-        return P
+        if spec["controller"]["kind"] == "integral_smc":
+            return swap_controller(P, "SpacecraftSMC", S.integral_fmu_parameters(S.integral_law(spec)))[1]
+        return self.baseline_parameters(P, spec)
 
     def cosim(self, fmu_dir, controller=None, sensor=False, loop="auto"):
         from .fmu import spacecraft_cosim
 
         return spacecraft_cosim(fmu_dir, loop, sensor=sensor, **({"controller": controller} if controller else {}))
-
-
 
     def figures(self, res, out, name, reference=None):
         """wheel_speeds.png (against plant.phi_dot_max) and attitude_error.png (log(R_dᵀR) per body axis)."""

@@ -287,7 +287,7 @@ def simulate_fmu(spec, fmu_dir, **kw):
 
     kind = spec["controller"]["kind"]
     if _baselines.is_baseline(kind) and "controller_fmu" not in kw:
-        kw["controller_fmu"] = _route_baselines().fmu_parameters(spec, _route_baselines().controller_law(spec)[0])
+        kw["controller_fmu"] = _route_baselines().baseline_fmu(spec)
     if kind == "integral_smc" and "controller_fmu" not in kw:
         kw["controller_fmu"] = integral_fmu_parameters(integral_law(spec))
     run = spec["run"]

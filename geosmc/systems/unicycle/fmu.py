@@ -10,7 +10,7 @@ __all__ = ["unicycle_cosim", "unicycle_fmu", "unicycle_connections", "unicycle_p
 
 import numpy as np
 
-from ...cosim.loops import fmu_path, instance_series, swap_controller
+from ...cosim.loops import instance_series, loop_cosimulation, swap_controller
 from ...cosim.master import CoSimulation
 from .defaults import kinematic_keys, paper_defaults, unicycle_gains
 from .problem import UnicycleProblem, problem_of
@@ -42,12 +42,8 @@ def unicycle_cosim(fmu_dir=None, loop: str = "auto", sensor: bool = False,
         from ...fmus.location import default_fmu_dir
 
         fmu_dir = default_fmu_dir()
-    c = controller
-    fmus = {"Lemniscate": fmu_path(fmu_dir, "Lemniscate"), c: fmu_path(fmu_dir, c),
-            "Unicycle": fmu_path(fmu_dir, "Unicycle")}
-    if sensor:
-        fmus["PoseSensor"] = fmu_path(fmu_dir, "PoseSensor")
-    return CoSimulation(fmus, unicycle_connections(c, sensor), loop=loop)
+    names = ["Lemniscate", controller, "Unicycle"] + (["PoseSensor"] if sensor else [])
+    return loop_cosimulation(fmu_dir, names, unicycle_connections(controller, sensor), loop)
 
 
 def unicycle_connections(controller: str = "UnicycleSMC", sensor: bool = False) -> list:

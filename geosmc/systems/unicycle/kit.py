@@ -2,10 +2,11 @@
 module of this kit), the plant in ``plant``, the FMUs in fmu_src/{Lemniscate, UnicycleSMC, Unicycle, PoseSensor}."""
 from __future__ import annotations
 
-from ..kit import Built, FolderCampaign, SystemKit
+from ..kit import Built, FolderCampaign
+from ..kit_schema import ModuleSchemaKit
 
 
-class UnicycleKit(FolderCampaign, SystemKit):
+class UnicycleKit(FolderCampaign, ModuleSchemaKit):
     name = "unicycle"
     title = "unicycle on SE(2) × T², nonholonomic (Section 5.2)"
     builtin_specs = ("unicycle", "unicycle_grid", "unicycle_robust")
@@ -35,40 +36,6 @@ class UnicycleKit(FolderCampaign, SystemKit):
     campaign_metric_labels = {"final_distance": "final distance to the reference (m)"}
     shape_rate_series = "sigma_dot"
 
-    @staticmethod
-    def _schema():
-        from . import schema as unicycle
-
-        return unicycle
-
-    @property
-    def module(self):
-        """The kit's spec module (schema, runner_kwargs, ROBUSTNESS_INPUTS)."""
-        return self._schema()
-
-    def validate(self, doc):
-        return self._schema().validate(doc)
-
-    @property
-    def controllers(self):
-        return self._schema().CONTROLLERS
-
-    @property
-    def references(self):
-        return self._schema().REFERENCES
-
-    def describe_kinds(self):
-        from ...spec.common import describe_kinds
-
-        return describe_kinds(self)
-
-    @property
-    def campaign_schema(self):
-        return self._schema().CAMPAIGN
-
-    def check_campaign(self, out, given, plant):
-        self._schema().check_campaign(out, given, plant)
-
     def build(self, spec) -> Built:
         """Plant ``Unicycle(mu, J_R, J_sigma, rho, d)``, the Thm 4.2 law on the kind's SE(2) kinematic controller (or
         the spec's baseline), the reference and the initial state."""
@@ -83,24 +50,6 @@ class UnicycleKit(FolderCampaign, SystemKit):
             law = self.build_law(plant, c, kind=c["kind"])
         return Built(plant=plant, law=law, reference=S.reference(spec), initial=S.initial_state(spec))
 
-    def simulate_python(self, spec, **kw):
-        return self._schema().simulate_python(spec, **kw)
-
-    def simulate_fmu(self, spec, fmu_dir, **kw):
-        return self._schema().simulate_fmu(spec, fmu_dir, **kw)
-
-    def robustness(self, spec):
-        """The runner keywords of ``runner_kwargs`` that ROBUSTNESS_INPUTS names and the spec turns on."""
-        import copy
-
-        S = self._schema()
-        kw = S.runner_kwargs(spec)
-        return {k: copy.deepcopy(kw[k]) for k, off in S.ROBUSTNESS_INPUTS.items()
-                if k in kw and kw[k] not in (off, None, {})}
-
-    def sensor(self, spec):
-        return self._schema().sensor(spec)
-
     def _make_baselines(self):
         from ...baselines import KanayamaTracking, SamsonTracking
         from ...baselines import gains as _rule
@@ -112,10 +61,6 @@ class UnicycleKit(FolderCampaign, SystemKit):
             "samson": lambda S, a, b, tau_max, ctx: SamsonTracking(
                 S, _rule.samson_gains(a, b, ctx["nu_bar"], ctx["k_1"], tau_max)),
         }
-
-    @property
-    def robustness_off(self):
-        return dict(self._schema().ROBUSTNESS_INPUTS)
 
     def robustness_kwargs(self, plant, model, h, **inputs):
         from .twin import unicycle_robustness
@@ -158,11 +103,6 @@ class UnicycleKit(FolderCampaign, SystemKit):
         res = paper_unicycle(t_end=spec["run"]["t_end"], sample_time=None, n_out=spec["run"]["n_out"])
         res.meta["spec"] = spec.to_dict()
         return res
-
-    def controller_info(self, spec):
-        from ...route.baselines import controller_info
-
-        return controller_info(spec)
 
     def analysis_case(self, spec, quick=True, progress=False):
         """Not linearizable at the identity (README, "Where the paper is wrong" 6): the directional test and the
@@ -214,17 +154,11 @@ class UnicycleKit(FolderCampaign, SystemKit):
         kind); ``complete``: sigma0, sigma_dot0 always in the set (an exported parameter set; the runner sets them
         only when nonzero); a baseline controller.kind's controller FMU in UnicycleSMC's place (the FMU backend's
         map)."""
-        from ...spec.baselines import is_baseline
         from .fmu import unicycle_parameters
         from .problem import UnicycleProblem
 
         problem = UnicycleProblem.from_spec(spec)
-        P = unicycle_parameters(spec["run"]["h"], problem=problem)
-        if is_baseline(spec["controller"]["kind"]):
-            from ...cosim.loops import swap_controller
-            from ...route import baselines
-
-            P = swap_controller(P, "UnicycleSMC", baselines.fmu_parameters(spec, baselines.controller_law(spec)[0]))[1]
+        P = self.baseline_parameters(unicycle_parameters(spec["run"]["h"], problem=problem), spec)
         if complete:
             P.setdefault("Unicycle.sigma0", list(problem.sigma0))
             P.setdefault("Unicycle.sigma_dot0", list(problem.sigma_dot0))
@@ -234,8 +168,6 @@ class UnicycleKit(FolderCampaign, SystemKit):
         from .fmu import unicycle_cosim
 
         return unicycle_cosim(fmu_dir, loop, sensor=sensor, **({"controller": controller} if controller else {}))
-
-
 
     def figures(self, res, out, name, reference=None):
         """path.png: the x–y path against the reference."""

@@ -258,7 +258,7 @@ def simulate_fmu(spec, fmu_dir, **kw):
     from .problem import UnicycleProblem
 
     if _baselines.is_baseline(spec["controller"]["kind"]) and "controller_fmu" not in kw:
-        kw["controller_fmu"] = _route_baselines().fmu_parameters(spec, _route_baselines().controller_law(spec)[0])
+        kw["controller_fmu"] = _route_baselines().baseline_fmu(spec)
     run = spec["run"]
     kw = {"t_end": run["t_end"], "h": run["h"], "n_out": run["n_out"], **kw}
     return unicycle_fmu(fmu_dir=fmu_dir, problem=UnicycleProblem.from_spec(spec), **kw)
