@@ -2,7 +2,9 @@
 spacecraft — MRP PD feedback with feed-forward (Schaub & Junkins; ``mrp_pid``: with the integral term, a sampled-data
 controller state) and quaternion sliding mode with a boundary layer
 (Crassidis & Markley); unicycle — Kanayama et al. (1990) and Samson's time-varying tracker, each with a torque-level
-backstepping inner loop. Gains: geosmc.baselines.gains (one rule, documented there)."""
+backstepping inner loop. Gains: geosmc.baselines.gains (one rule, documented there). A system's own baseline
+derives from ``BaselineLaw`` (model, gains, call) and its gains from ``MatchedRates`` (record names, range checks)."""
+from ._common import BaselineLaw, MatchedRates
 from .kanayama import KanayamaGains, KanayamaTracking
 from .mrp_feedback import MRPFeedback, MRPFeedbackGains, mrp_from_quaternion, mrp_shadow_switch, mrp_to_rotation
 from .quaternion_smc import QuaternionSMCGains, QuaternionSlidingMode
@@ -40,4 +42,5 @@ def __getattr__(name):  # the paper kits' controller names, kept for existing ca
 
 __all__ = ["MRPFeedback", "MRPFeedbackGains", "QuaternionSlidingMode", "QuaternionSMCGains", "KanayamaTracking",
            "KanayamaGains", "SamsonTracking", "SamsonGains", "mrp_from_quaternion", "mrp_shadow_switch",
-           "mrp_to_rotation", "CONTROLLERS", "SPACECRAFT_CONTROLLERS", "UNICYCLE_CONTROLLERS"]
+           "mrp_to_rotation", "CONTROLLERS", "SPACECRAFT_CONTROLLERS", "UNICYCLE_CONTROLLERS", "BaselineLaw",
+           "MatchedRates"]

@@ -45,8 +45,21 @@ class MatchedRates:
 
 class BaselineLaw:
     """What every baseline law's object holds: ``system`` (the law's model of the plant) and ``gains``, and
-    ``law(g, r, ṙ, p, ref)`` = ``evaluate(...)[0]``. A subclass says which plant it needs: ``accepts(system)`` and
-    the phrase ``needs`` of the ValueError for any other."""
+    ``law(g, r, ṙ, p, ref)`` = ``evaluate(...)[0]``. A subclass implements ``evaluate`` and says which plant it needs:
+    ``accepts(system)`` and the phrase ``needs`` of the ValueError for any other (default: any plant).
+
+    Parameters
+    ----------
+    system : ReducedSystem
+        The law's model of the plant.
+    gains : object
+        The law's gains (a frozen dataclass with ``lambda_``, ``k_s``, ``tau_max``: ``MatchedRates``).
+
+    Raises
+    ------
+    ValueError
+        ``system`` is not a plant the law accepts.
+    """
 
     name = "baseline"
     needs = "its plant"

@@ -37,6 +37,16 @@ def check_run(given: dict, defaults: dict) -> dict:
     return run
 
 
+def check_fmu_kinds(run: dict, reference_kind: str, fmu_references, controller_kind: str, fmu_controllers) -> None:
+    """With run.backend = "fmu", the spec's reference.kind and controller.kind must each have an FMU (raises SpecError
+    naming the one that has none, reference first); the python backend runs every kind."""
+    if run["backend"] == "fmu":
+        if reference_kind not in fmu_references:
+            raise SpecError(f"reference.kind: {reference_kind!r} has no FMU; use run.backend = \"python\"")
+        if controller_kind not in fmu_controllers:
+            raise SpecError(f"controller.kind: {controller_kind!r} has no FMU; use run.backend = \"python\"")
+
+
 def check_kind(table: str, given: dict, kinds: dict, default_kind: str) -> tuple:
     """(kind, parameters) of a [controller] or [reference] table whose parameters depend on its ``kind``."""
     kind = given.get("kind", default_kind)

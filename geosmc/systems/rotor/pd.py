@@ -14,10 +14,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...baselines import BaselineLaw, MatchedRates
+
 
 @dataclass(frozen=True)
-class RotorPDGains:
-    """K_p (1/s²), K_d (1/s), tau_max (N m, 0 = off)."""
+class RotorPDGains(MatchedRates):
+    """K_p (1/s²), K_d (1/s), tau_max (N m, 0 = off); ``lambda_``, ``k_s`` (the record names every law's gains have)
+    are the decay rates α (slow), β (fast)."""
 
     K_p: float
     K_d: float
@@ -26,9 +29,8 @@ class RotorPDGains:
     def __post_init__(self):
         from ...validation import nonnegative, positive
 
-        object.__setattr__(self, "K_p", positive("K_p", self.K_p))
-        object.__setattr__(self, "K_d", positive("K_d", self.K_d))
-        object.__setattr__(self, "tau_max", nonnegative("tau_max", self.tau_max))
+        self._check(positive, "K_p", "K_d")
+        self._check(nonnegative, "tau_max")
 
     @classmethod
     def matched(cls, alpha: float, beta: float, tau_max: float = 0.0) -> RotorPDGains:
@@ -40,29 +42,14 @@ class RotorPDGains:
         """The decay rates of s² + K_d s + K_p (1/s), slow first (the matched α, β)."""
         return tuple(sorted(float(r) for r in -np.roots([1.0, self.K_d, self.K_p]).real))
 
-    @property
-    def lambda_(self) -> float:  # the record names every law's gains have (α, the slow rate)
-        return self.rates[0]
-
-    @property
-    def k_s(self) -> float:  # β, the fast rate
-        return self.rates[1]
-
     def as_dict(self) -> dict:
         return {"K_p": self.K_p, "K_d": self.K_d, "tau_max": self.tau_max}
 
 
-class RotorPD:
-    """τ = −J(ω̇_d − K_d ė − K_p e) on the PlanarRotor model ``system``."""
+class RotorPD(BaselineLaw):
+    """τ = −J(ω̇_d − K_d ė − K_p e) on the PlanarRotor model ``system`` with ``gains`` (RotorPDGains)."""
 
     name = "pd"
-
-    def __init__(self, system, gains: RotorPDGains):
-        self.system = system
-        self.gains = gains
-
-    def __call__(self, g, r, rdot, p, ref):
-        return self.evaluate(g, r, rdot, p, ref)[0]
 
     def evaluate(self, g, r, rdot, p, ref, *, check: bool = True):
         S = self.system

@@ -27,7 +27,7 @@ import numpy as np
 
 from ...spec import baselines as _baselines
 from ...spec.campaign import DISPERSION, value_range
-from ...spec.common import builtin_tables, check_kind, check_run
+from ...spec.common import builtin_tables, check_fmu_kinds, check_kind, check_run
 from ...spec.fields import SpecError, choice, array, nonnegative, nonzero_vector, positive, real, rotation3, seed31, spd3
 from ...spec.load import check_table
 
@@ -99,11 +99,7 @@ def validate(doc: dict) -> dict:
         q = np.asarray(initial["q0"])
         initial["q0"] = (q / np.linalg.norm(q)).tolist()
     run = check_run(doc["run"], _SLEW["run"])
-    if run["backend"] == "fmu":
-        if rkind not in FMU_REFERENCES:
-            raise SpecError(f"reference.kind: {rkind!r} has no FMU; use run.backend = \"python\"")
-        if ckind not in FMU_CONTROLLERS:
-            raise SpecError(f"controller.kind: {ckind!r} has no FMU; use run.backend = \"python\"")
+    check_fmu_kinds(run, rkind, FMU_REFERENCES, ckind, FMU_CONTROLLERS)
     return {"plant": plant, "controller": {"kind": ckind, **cpar}, "reference": {"kind": rkind, **rpar},
             "initial": initial, "run": run}
 

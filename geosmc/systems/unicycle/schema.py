@@ -31,7 +31,7 @@ import numpy as np
 
 from ...spec import baselines as _baselines
 from ...spec.campaign import DISPERSION, point_or_empty, value_range
-from ...spec.common import builtin_tables, check_kind, check_run
+from ...spec.common import builtin_tables, check_fmu_kinds, check_kind, check_run
 from ...spec.fields import SpecError, choice, array, nonnegative, positive, real, seed31
 from ...spec.load import check_table
 
@@ -108,11 +108,7 @@ def validate(doc: dict) -> dict:
     run = check_run(doc["run"], _PAPER["run"])
     if rkind == "lemniscate":
         _check_lemniscate_speed(rpar, run["t_end"])
-    if run["backend"] == "fmu":
-        if rkind not in FMU_REFERENCES:
-            raise SpecError(f"reference.kind: {rkind!r} has no FMU; use run.backend = \"python\"")
-        if ckind not in FMU_CONTROLLERS:
-            raise SpecError(f"controller.kind: {ckind!r} has no FMU; use run.backend = \"python\"")
+    check_fmu_kinds(run, rkind, FMU_REFERENCES, ckind, FMU_CONTROLLERS)
     return {"plant": plant, "controller": {"kind": ckind, **cpar}, "reference": {"kind": rkind, **rpar},
             "initial": initial, "run": run}
 
