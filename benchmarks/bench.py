@@ -396,17 +396,19 @@ def cli_ratios(fmu_dir: str, repeat: int = 3, spec: str = "spacecraft_slew", min
     py, cli = sys.executable, [sys.executable, "-m", "geosmc.cli"]
     pairs = {"help": (cli + ["--help"], [py, "-c", "pass"]),
              "version": (cli + ["--version"], [py, "-c", "pass"])}
-    samples: dict = {k: ([], []) for k in ("help", "version", "simulate", "imports", "report", "simulate_spec")}
+    samples: dict = {k: ([], []) for k in ("help", "version", "simulate", "imports", "report", "simulate_spec",
+                                           "simulate_no_figures")}
     run_s = []
     load0 = _loadavg()
     with tempfile.TemporaryDirectory(prefix="geosmc-bench-cli-") as tmp:
         tmp = Path(tmp)
         sim_cmd = cli + ["simulate", "unicycle", "--backend", "fmu", "--t-end", repr(t_end), "--no-progress",
                          "--out", str(tmp / "sim")]
+        nofig_cmd = sim_cmd + ["--no-figures"]
         imp_cmd = [py, "-c", "import numpy, fmpy, matplotlib"]
         rep_cmd = cli + ["report", spec, "--check", "--min-rate", repr(min_rate), "--out", str(tmp / "rep")]
         spec_cmd = cli + ["simulate", spec, "--backend", "fmu", "--no-progress", "--out", str(tmp / "spec")]
-        for cmd in [a for a, _ in pairs.values()] + [sim_cmd, imp_cmd, rep_cmd, spec_cmd]:  # untimed: caches
+        for cmd in [a for a, _ in pairs.values()] + [sim_cmd, nofig_cmd, imp_cmd, rep_cmd, spec_cmd]:  # untimed
             _process_time(cmd, env)
         for _ in range(repeat):
             for _ in range(5):  # 0.1 s processes: more pairs for the same noise
@@ -416,6 +418,7 @@ def cli_ratios(fmu_dir: str, repeat: int = 3, spec: str = "spacecraft_slew", min
             samples["simulate"][0].append(_process_time(sim_cmd, env))
             run_s.append(json.loads((tmp / "sim" / "summary.json").read_text())["meta"]["wall_time_s"])
             samples["imports"][0].append(_process_time(imp_cmd, env))
+            samples["simulate_no_figures"][0].append(_process_time(nofig_cmd, env))
             samples["report"][0].append(_process_time(rep_cmd, env))
             samples["simulate_spec"][0].append(_process_time(spec_cmd, env))
 
@@ -425,6 +428,8 @@ def cli_ratios(fmu_dir: str, repeat: int = 3, spec: str = "spacecraft_slew", min
     out = {"commands": {"help": "geosmc --help", "version": "geosmc --version", "bare": "python -c pass",
                         "simulate": f"geosmc simulate unicycle --backend fmu --t-end {t_end:g} --out DIR",
                         "imports": 'python -c "import numpy, fmpy, matplotlib"',
+                        "simulate_no_figures": f"geosmc simulate unicycle --backend fmu --t-end {t_end:g} --no-figures "
+                                               "--out DIR",
                         "report": f"geosmc report {spec} --check --min-rate {min_rate:g} --out DIR",
                         "simulate_spec": f"geosmc simulate {spec} --backend fmu --out DIR"},
            "repeat": repeat, "targets": CLI_TARGETS,
@@ -439,6 +444,9 @@ def cli_ratios(fmu_dir: str, repeat: int = 3, spec: str = "spacecraft_slew", min
     iw, ic = med(samples["imports"][0], 0), med(samples["imports"][0], 1)
     out["simulate"] = {"wall_s": sw, "cpu_s": sc, "imports_wall_s": iw, "imports_cpu_s": ic, "run_wall_s": run,
                        "ratio_wall": sw / (iw + run), "ratio_cpu": sc / (ic + run)}
+    nw, nc = med(samples["simulate_no_figures"][0], 0), med(samples["simulate_no_figures"][0], 1)
+    out["simulate_no_figures"] = {"wall_s": nw, "cpu_s": nc, "ratio_wall": nw / (iw + run),
+                                  "ratio_cpu": nc / (ic + run)}  # (no target: the figures are what costs)
     rw, rc = med(samples["report"][0], 0), med(samples["report"][0], 1)
     pw, pc = med(samples["simulate_spec"][0], 0), med(samples["simulate_spec"][0], 1)
     out["report_check"] = {"wall_s": rw, "cpu_s": rc, "simulate_wall_s": pw, "simulate_cpu_s": pc,
@@ -468,6 +476,10 @@ def format_cli_ratios(c: dict) -> str:
         + f"  [{c['version']['wall_s']:.3f} s / {c['version']['bare_wall_s']:.3f} s]",
         line(f"{cm['simulate']} / (imports + run)", s, t["simulate_over_imports_plus_run_max"])
         + f"  [{s['wall_s']:.2f} s / ({s['imports_wall_s']:.2f} + {s['run_wall_s']:.2f}) s]",
+        (f"  {cm['simulate_no_figures'] + ' / (imports + run)':<74} "
+         f"{c['simulate_no_figures']['ratio_wall']:6.2f}× wall {c['simulate_no_figures']['ratio_cpu']:6.2f}× CPU   "
+         f"(no target; {c['simulate_no_figures']['wall_s']:.2f} s)" if "simulate_no_figures" in c else
+         "  (simulate --no-figures: not measured)"),
         line(f"{cm['report']} / {cm['simulate_spec']}", c["report_check"], t["report_check_over_simulate_max"])
         + f"  [{c['report_check']['wall_s']:.2f} s / {c['report_check']['simulate_wall_s']:.2f} s]",
         f"    (imports = {cm['imports']}; run = the run's own setup and loop, summary.json wall_time_s; bytecode "

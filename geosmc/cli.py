@@ -179,13 +179,15 @@ def cmd_simulate(args) -> int:
     from .scenarios.outdir import OutputFolder
     from .scenarios.output import write_scenario  # (numpy: the figure worker inherits it)
 
-    with FigureWorkers() as figures:  # forked before the spec is read: matplotlib is imported while it runs
+    draw = getattr(args, "figures", True)
+    # forked before the spec is read: matplotlib is imported while it runs (--no-figures: none, nothing imported)
+    with FigureWorkers(None if draw else 0) as figures:
         spec = _load(args.spec, args.set, args)
         folder = OutputFolder(args.out)  # checked before anything runs
         try:
             res, ref = _simulate_spec(spec, args, compare=args.compare)
             with folder as tmp:
-                write_scenario(res, tmp, spec.name, reference=ref, figures=figures)
+                write_scenario(res, tmp, spec.name, reference=ref, figures=figures if draw else False)
         except BaseException:
             figures.abort()  # (kills an unfinished worker: nothing is written after the discard)
             folder.discard()
@@ -690,6 +692,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="FMU backend: also run the Python twin and report the maximum deviation")
     s.add_argument("--no-progress", dest="progress", action="store_false",
                    help="no progress bar (a bar appears when the run is projected to last more than a few seconds)")
+    s.add_argument("--no-figures", dest="figures", action="store_false",
+                   help="write result.csv and summary.json only (no figure drawn, matplotlib not imported: the "
+                        "fastest run, e.g. in a script or a CI job)")
     _force_arg(s)
     s.set_defaults(func=cmd_simulate)
 

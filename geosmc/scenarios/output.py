@@ -44,8 +44,9 @@ def write_scenario(res, out_dir, name: str, *, reference=None, extra=None, figur
         into the figures.
     extra : dict, optional
         More keys for summary.json.
-    figures : figjobs.FigureWorkers, optional
-        Open figure workers that draw the figures while the files are written (default: drawn here, in line).
+    figures : figjobs.FigureWorkers or False, optional
+        Open figure workers that draw the figures while the files are written (default: drawn here, in line;
+        False: no figures, result.csv and summary.json only).
 
     Returns
     -------
@@ -56,19 +57,20 @@ def write_scenario(res, out_dir, name: str, *, reference=None, extra=None, figur
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    fw = InLine() if figures is None else figures
+    fw = InLine() if figures is None or figures is False else figures
     try:
-        return _write(res, out, name, reference, extra, fw)
+        return _write(res, out, name, reference, extra, fw, draw=figures is not False)
     except BaseException:
         fw.abort()  # no figure may be written into a folder the caller will discard
         raise
 
 
-def _write(res, out, name, reference, extra, fw) -> dict:
+def _write(res, out, name, reference, extra, fw, draw: bool = True) -> dict:
     kit = _kit_of(res)  # (looked up here: a figure worker then needs no registry of its own)
-    fw.submit(draw_tracking, res, out, name, reference, constrained=kit is not None and kit.constrained)
-    if kit is not None:
-        fw.submit(kit.figures, res, out, name, reference)
+    if draw:
+        fw.submit(draw_tracking, res, out, name, reference, constrained=kit is not None and kit.constrained)
+        if kit is not None:
+            fw.submit(kit.figures, res, out, name, reference)
     res.to_csv(out / "result.csv", order=result_order(res))
     summary_extra = {"scenario": name, "errors_at": error_at(res)}
     if "spec" in res.meta:  # the fully resolved spec: `geosmc simulate summary.json` repeats the run

@@ -279,3 +279,32 @@ def test_empty_arrays_reach_the_job(tmp_path):
         fw.wait()
     assert (tmp_path / "1").read_text() == "(0,) (0, 3)"
     assert (tmp_path / "2").read_text() == "(0,) (5,)"
+
+
+def test_no_figures_writes_the_same_files_without_drawing(tmp_path, fmu_dir):
+    """`geosmc simulate --no-figures` writes result.csv and summary.json byte for byte as a run with figures does
+    (summary.json's wall-clock fields aside), no PNG, and never imports matplotlib."""
+    import json
+    import subprocess
+
+    code = ("import sys; from geosmc.cli import main; rc = main(sys.argv[1:]); "
+            "print('matplotlib' in sys.modules, rc)")
+    common = ["simulate", "unicycle", "--backend", "fmu", "--t-end", "2", "--fmu-dir", str(fmu_dir), "--no-progress"]
+    env = dict(os.environ, GEOSMC_FIGURE_WORKERS="0")  # (the figures in line: matplotlib would be in this process)
+    runs = {}
+    for name, extra in (("plain", []), ("fast", ["--no-figures"])):
+        p = subprocess.run([sys.executable, "-c", code] + common + ["--out", str(tmp_path / name)] + extra,
+                           capture_output=True, text=True, env=env, check=True)
+        runs[name] = p.stdout.strip().splitlines()[-1]
+    assert runs == {"plain": "True 0", "fast": "False 0"}
+    plain, fast = tmp_path / "plain", tmp_path / "fast"
+    assert sorted(p.name for p in fast.iterdir() if not p.name.startswith(".")) == ["result.csv", "summary.json"]
+    assert {"tracking.png", "path.png"} <= {p.name for p in plain.iterdir()}
+    assert (plain / "result.csv").read_bytes() == (fast / "result.csv").read_bytes()
+    a, b = (json.loads((d / "summary.json").read_text()) for d in (plain, fast))
+    clock = ("wall_time_s", "setup_time_s", "real_time_factor", "cpu_time_s", "setup_cpu_s")
+    for s in (a, b):
+        for k in clock:
+            s.get("meta", {}).pop(k, None)
+            s.pop(k, None)
+    assert a == b
