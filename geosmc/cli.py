@@ -86,13 +86,14 @@ def _check_fmus(fmu_dir: Path, names) -> None:
 def _fmu_names(spec) -> tuple:
     """The FMUs of the spec's loop (its kit's reference, controller, plant; a baseline controller.kind's controller
     FMU in place of the geometric law's; the kit's sensor FMU when the spec's noise is on)."""
-    from .spec.baselines import FMU
+    from .spec.baselines import kinds
     from .systems import kit as _kit
 
     kit = _kit.get(spec.kind)
     roles = dict(kit.fmu_roles)
-    if spec["controller"]["kind"] in FMU:
-        roles["controller"] = FMU[spec["controller"]["kind"]]
+    baseline = kinds().get(spec["controller"]["kind"])
+    if baseline is not None:
+        roles["controller"] = baseline.fmu
     names = tuple(roles[r] for r in ("reference", "controller", "plant") if r in roles)
     return names + ((kit.sensor_fmu,) if kit.sensor_fmu and kit.sensor(spec) else ())
 

@@ -29,14 +29,10 @@ import threading
 import numpy as np
 
 from .running import _cosim, _discard, _Timed, _View, metric_names, metrics, run_sample
-from ..spec.baselines import FMU as _BASELINE_KIND_FMUS
 from .sampling import Sample, sample
 
 ALIASES = {"geometric": "geometric_smc"}
 GAIN_RULE = "rate"
-# baseline kind -> its controller FMU model (geosmc.spec.baselines, mrp_pid included); a run takes the FMU of the law
-# itself (``controller_fmu_model``: the kit's controller_fmu_of), which also covers a kit's own kinds (integral_smc)
-BASELINE_FMUS = dict(_BASELINE_KIND_FMUS)
 
 
 def controller_fmu_model(data: dict, name: str) -> str:
@@ -161,8 +157,10 @@ def parameters(data: dict, name: str) -> tuple[dict, bool]:
 def cosim(kind: str, name: str, fmu_dir: str, sensor: bool = False, model: str | None = None):
     """The open co-simulation of baseline ``name`` for this worker thread (loaded on first use, reused after): the
     spec's loop (its kit's ``cosim``) with the controller FMU ``model`` (default: the baseline kind's,
-    ``BASELINE_FMUS[name]``) swapped in."""
-    return _cosim(kind, fmu_dir, sensor, name=name, controller=model or BASELINE_FMUS[name])
+    ``geosmc.spec.baselines.fmu_of(name)``) swapped in."""
+    from ..spec.baselines import fmu_of
+
+    return _cosim(kind, fmu_dir, sensor, name=name, controller=model or fmu_of(name))
 
 
 def _result(kind: str, model: str, raw):
@@ -239,3 +237,11 @@ def run_batch(spec_data: dict, seed: int, indices, fmu_dir: str, controllers) ->
 def nominal_gains(spec_data: dict, controllers) -> dict:
     """{controller: gains} on the spec's own tables (what the manifest and the summary record)."""
     return {n: json.loads(gains_json(spec_data, n)) for n in controllers}
+
+
+def __getattr__(name):
+    if name == "BASELINE_FMUS":  # baseline kind -> its controller FMU model, of every kit (kept for existing callers;
+        from ..spec.baselines import kinds  # a run takes the FMU of the law itself: ``controller_fmu_model``)
+
+        return {n: b.fmu for n, b in kinds().items()}
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

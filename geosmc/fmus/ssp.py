@@ -68,11 +68,12 @@ def spec_parameters(spec) -> dict:
 def models_of(spec) -> dict:
     """role -> model of the spec's loop (a baseline controller.kind: its controller FMU; another kind of the kit's
     own with an FMU of its own, e.g. integral_smc: the one its kit's ``controller_info`` names)."""
-    from ..spec.baselines import FMU
+    from ..spec.baselines import kinds
     from ..systems import kit
 
     k, kind = kit.get(spec.kind), spec["controller"]["kind"]
-    own = FMU.get(kind) or k.controller_info(spec).get("fmu") or k.fmu_roles["controller"]
+    baseline = kinds().get(kind)
+    own = (baseline.fmu if baseline else None) or k.controller_info(spec).get("fmu") or k.fmu_roles["controller"]
     return dict(k.fmu_roles, controller=own)
 
 

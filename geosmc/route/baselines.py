@@ -7,7 +7,7 @@ import dataclasses
 
 import numpy as np
 
-from ..spec.baselines import FMU, GAIN_KEYS, UNICYCLE, is_baseline
+from ..spec.baselines import is_baseline, kinds
 from ..spec.fields import SpecError
 
 __all__ = ["baseline_fmu", "controller_info", "controller_law", "fmu_parameters", "gains_of", "rule_law"]
@@ -54,7 +54,8 @@ def controller_law(spec):
         raise SpecError(f"controller.kind: {kind!r} is not a baseline")
     law, sc = rule_law(spec)
     c = spec["controller"]
-    given = {k: c[k] for k in GAIN_KEYS[kind] if c.get(k) is not None}
+    keys = kinds()[kind].gain_keys
+    given = {k: c[k] for k in keys if c.get(k) is not None}
     rule = {"name": "rate", "alpha": float(law.gains.rates[0]), "beta": float(law.gains.rates[1])}
     from ..systems import kit
 
@@ -67,8 +68,8 @@ def controller_law(spec):
             law.gains = dataclasses.replace(law.gains, **upd)
         except ValueError as exc:
             raise SpecError(f"controller: {exc}") from None
-    info = {"kind": kind, "fmu": FMU[kind], "gains": gains_of(kind, law),
-            "gain_source": {k: ("spec" if k in given else "rule") for k in GAIN_KEYS[kind]}, "rule": rule}
+    info = {"kind": kind, "fmu": kinds()[kind].fmu, "gains": gains_of(kind, law),
+            "gain_source": {k: ("spec" if k in given else "rule") for k in keys}, "rule": rule}
     return law, info
 
 
@@ -100,12 +101,13 @@ def __getattr__(name):
 def gains_of(kind: str, law) -> dict:
     """The law's gains under the spec's (= the FMU's) names, plain numbers and lists (JSON)."""
     g = law.gains
+    b = kinds()[kind]
     out = {}
-    for k in GAIN_KEYS[kind]:
+    for k in b.gain_keys:
         v = getattr(g, k)
         out[k] = np.asarray(v, float).tolist() if np.ndim(v) else float(v)
-    if kind in UNICYCLE:
-        out["k_s"] = float(g.k_s_inner)
+    for k, attr in b.renamed_gains.items():  # (a unicycle baseline's inner-loop k_s: its gains' k_s_inner)
+        out[k] = float(getattr(g, attr))
     out["tau_max"] = float(g.tau_max)
     return out
 

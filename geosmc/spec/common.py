@@ -62,7 +62,6 @@ def describe_kinds(kit) -> str:
     (``geosmc spec show``): ``key = default``, ``key (optional)`` or ``key (rule)`` for a baseline gain derived by
     compare's gain-matching rule when absent (geosmc.spec.baselines)."""
     from ..systems import kit as _kit
-    from . import baselines
 
     if isinstance(kit, str):
         kit = _kit.get(kit)
@@ -70,13 +69,14 @@ def describe_kinds(kit) -> str:
     own = kit.fmu_models[1] if len(kit.fmu_models) > 1 else "none"
     lines = [f"# controller.kind of a {system} spec and its keys; a key left out takes the value shown,",
              "# (rule): derived by compare's gain-matching rule from lambda, k_s (geosmc.baselines.gains):"]
+    base = kit.baseline_kinds
     for kind, schema in kit.controllers.items():
-        fmu = baselines.FMU.get(kind, own)
+        fmu = base[kind].fmu if kind in base else own
         keys = []
         for k, (_, default) in schema.items():
             if default is not None:
                 keys.append(f"{k} = {default!r}")
             else:
-                keys.append(f"{k} (rule)" if k in baselines.GAIN_KEYS.get(kind, {}) else f"{k} (optional)")
+                keys.append(f"{k} (rule)" if kind in base and k in base[kind].gain_keys else f"{k} (optional)")
         lines.append(f"#   {kind} (FMU {fmu}): " + ", ".join(keys))
     return "\n".join(lines) + "\n"

@@ -138,6 +138,12 @@ class SystemKit:
         return {}
 
     @property
+    def baseline_kinds(self) -> dict:
+        """controller.kind -> ``geosmc.spec.baselines.BaselineKind`` (controller FMU, gain keys) of the baseline
+        kinds among ``controllers`` (their laws: ``baselines``, compare's makers); none by default."""
+        return {}
+
+    @property
     def references(self) -> dict:
         """reference.kind -> {key: (check, default)}."""
         return {}

@@ -46,6 +46,11 @@ class ModuleSchemaKit(SystemKit):
         return self._schema().CONTROLLERS
 
     @property
+    def baseline_kinds(self):
+        """The baseline controller kinds of the kit's specs: its schema module's ``BASELINES`` (none without)."""
+        return getattr(self._schema(), "BASELINES", {})
+
+    @property
     def references(self):
         return self._schema().REFERENCES
 

@@ -28,7 +28,8 @@ import numpy as np
 from ...spec import baselines as _baselines
 from ...spec.campaign import DISPERSION, value_range
 from ...spec.common import builtin_tables, check_fmu_kinds, check_kind, check_run
-from ...spec.fields import SpecError, choice, array, nonnegative, nonzero_vector, positive, real, rotation3, seed31, spd3
+from ...spec.fields import (SpecError, array, choice, nonnegative, nonzero_vector, positive, psd3, real, rotation3,
+                            seed31, spd3)
 from ...spec.load import check_table
 
 _SLEW = builtin_tables("spacecraft_slew")
@@ -63,8 +64,19 @@ _RATES = {"lambda": (positive(), _SLEW["controller"]["lambda"]),
 # lambda, k_s)
 INTEGRAL_KEYS = {"k_i": (positive(), None),  # 1/s; None = k_s/4 (geosmc.control.integral_sliding_mode.default_k_i)
                  "integral_limit": (nonnegative(), 0.1)}  # rad (the largest static offset the integral absorbs)
+# the baselines (geosmc.baselines; Schaub & Junkins ch. 8 MRP feedback, Eq. 8.104 integral measure; Crassidis &
+# Markley 1996: s = δω + k δq, ṡ = −G sat(s/ε)): K (N m, > 0), P (3×3 N m s, SPD), K_I (3×3 1/s, symmetric PSD),
+# integral_limit (N m s, ≥ 0, 0 = no limit); k (1/s), G (rad/s²), epsilon (rad/s), all > 0
+_MRP = {"K": (positive(), None), "P": (spd3(), None)}
+BASELINES = {
+    "mrp_pd": _baselines.BaselineKind("SpacecraftMRPFeedback", dict(_MRP)),
+    "mrp_pid": _baselines.BaselineKind("SpacecraftMRPFeedback", {**_MRP, "K_I": (psd3(), None),
+                                                                  "integral_limit": (nonnegative(), None)}),
+    "quaternion_smc": _baselines.BaselineKind("SpacecraftQuaternionSMC", {
+        "k": (positive(), None), "G": (positive(), None), "epsilon": (positive(), None)}),
+}
 CONTROLLERS = {"geometric_smc": dict(_RATES), "integral_smc": {**_RATES, **INTEGRAL_KEYS},
-               **_baselines.schemas(_baselines.SPACECRAFT, _RATES)}
+               **_baselines.schemas(BASELINES, _RATES)}
 REFERENCES = {
     "slew": {k: (chk, _SLEW["reference"][k]) for k, chk in
              (("axis", nonzero_vector(3)), ("angle", real()), ("t0", real()), ("T", positive()))},
@@ -79,9 +91,9 @@ INITIAL = {
     "phi_dot0": (array((3,), real()), [0.0, 0.0, 0.0]),
 }
 # the reference kinds and controller kinds that exist as FMUs (AttitudeReference; SpacecraftSMC and the baselines'
-# geosmc.spec.baselines.FMU)
+# BASELINES above)
 FMU_REFERENCES = ("slew", "track", "hold")
-FMU_CONTROLLERS = ("geometric_smc", "integral_smc", *_baselines.SPACECRAFT)
+FMU_CONTROLLERS = ("geometric_smc", "integral_smc", *BASELINES)
 INTEGRAL_FMU = "SpacecraftISMC"  # the controller FMU of integral_smc
 
 

@@ -61,6 +61,17 @@ def _smooth_defaults() -> dict:
 
 
 _SMOOTH = _smooth_defaults()
+# the baselines (geosmc.baselines; Kanayama et al. 1990: v = v_r cos θ_e + K_x x_e, ω = ω_r + v_r(K_y y_e +
+# K_θ sin θ_e); De Luca, Oriolo & Samson 1998 §4: ζ, b): K_x (1/s), K_y (1/m²), K_theta (1/m), zeta, b (1/m²), all
+# > 0, c_V (N/m, ≥ 0); their inner-loop rate is the spec's k_s (the FMUs' parameter k_s, the gains' k_s_inner)
+BASELINES = {
+    "kanayama": _baselines.BaselineKind("UnicycleKanayama", {
+        "K_x": (positive(), None), "K_y": (positive(), None), "K_theta": (positive(), None),
+        "c_V": (nonnegative(), None)}, renamed_gains={"k_s": "k_s_inner"}),
+    "samson": _baselines.BaselineKind("UnicycleSamson", {
+        "zeta": (positive(), None), "b": (positive(), None), "c_V": (nonnegative(), None)},
+        renamed_gains={"k_s": "k_s_inner"}),
+}
 CONTROLLERS = {
     "geometric_smc": {
         "lambda": (positive(), _PAPER["controller"]["lambda"]),
@@ -74,9 +85,9 @@ CONTROLLERS = {
         "k_s": (positive(), _PAPER["controller"]["k_s"]),
         **{k: (positive(), v) for k, v in _SMOOTH.items()},
     },
-    # the baselines (geosmc.spec.baselines: their gains, or compare's rule from lambda, k_s)
-    **_baselines.schemas(_baselines.UNICYCLE, {"lambda": (positive(), _PAPER["controller"]["lambda"]),
-                                      "k_s": (positive(), _PAPER["controller"]["k_s"])}),
+    # the baselines (BASELINES: their gains, or compare's rule from lambda, k_s)
+    **_baselines.schemas(BASELINES, {"lambda": (positive(), _PAPER["controller"]["lambda"]),
+                                     "k_s": (positive(), _PAPER["controller"]["k_s"])}),
 }
 # controller.kind -> value of the UnicycleSMC FMU's Integer parameter ``kinematic``
 FMU_KINEMATIC = {"geometric_smc": 1, "smooth_smc": 2}
@@ -93,7 +104,7 @@ INITIAL = {
     "sigma_dot0": (array((2,), real()), _PAPER["initial"]["sigma_dot0"]),
 }
 FMU_REFERENCES = ("lemniscate",)
-FMU_CONTROLLERS = ("geometric_smc", "smooth_smc", *_baselines.UNICYCLE)
+FMU_CONTROLLERS = ("geometric_smc", "smooth_smc", *BASELINES)
 
 
 def validate(doc: dict) -> dict:
