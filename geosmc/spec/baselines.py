@@ -43,10 +43,30 @@ class BaselineKind:
 
 
 def kinds() -> dict:
-    """controller.kind -> :class:`BaselineKind`, of every registered kit (its ``baseline_kinds``)."""
+    """controller.kind -> :class:`BaselineKind`, of every registered kit (its ``baseline_kinds``).
+
+    Raises
+    ------
+    geosmc.systems.kit.KitError
+        Two kits declare one baseline kind differently, or one kit's baseline kind is another kit's own
+        controller kind (a spec of that kit would be run as the other's baseline).
+    """
     from ..systems import kit as _kit
 
-    return {name: b for k in _kit.kits() for name, b in k.baseline_kinds.items()}
+    registered = _kit.kits()
+    out, owner = {}, {}
+    for k in registered:
+        for name, b in k.baseline_kinds.items():
+            if name in out and out[name] != b:
+                raise _kit.KitError(f"baseline controller.kind {name!r}: declared differently by the kits "
+                                    f"{owner[name]!r} and {k.name!r}")
+            out[name], owner[name] = b, owner.get(name, k.name)
+    for k in registered:
+        for name in k.controllers:
+            if name in out and name not in k.baseline_kinds:
+                raise _kit.KitError(f"controller.kind {name!r}: a controller kind of kit {k.name!r} and a baseline "
+                                    f"kind of kit {owner[name]!r}; rename one")
+    return out
 
 
 def schemas(baseline_kinds: dict, rate_keys: dict) -> dict:

@@ -29,3 +29,43 @@ def test_the_generic_module_names_no_system():
         assert k.name not in src.lower(), k.name
         for b in k.baseline_kinds.values():
             assert b.fmu not in src, b.fmu
+
+
+class _Kit(kit.SystemKit):
+    def __init__(self, name, own=(), base=None):
+        self.name = name
+        self._own, self._base = own, base or {}
+
+    @property
+    def controllers(self):
+        return {n: {} for n in (*self._own, *self._base)}
+
+    @property
+    def baseline_kinds(self):
+        return self._base
+
+
+def _with(*extra):
+    for k in extra:
+        kit.register(k)
+    return [k.name for k in extra]
+
+
+def test_a_kind_declared_twice_differently_or_also_anothers_own_is_refused():
+    import pytest
+
+    b1 = baselines.BaselineKind("ToyA", {})
+    names = _with(_Kit("toy_bk_a", base={"toy_pd": b1}), _Kit("toy_bk_b", base={"toy_pd": b1}))
+    try:
+        assert baselines.kinds()["toy_pd"] == b1  # the same declaration twice: one kind
+        kit.register(_Kit("toy_bk_b", base={"toy_pd": baselines.BaselineKind("ToyB", {})}), replace=True)
+        with pytest.raises(kit.KitError, match="'toy_pd': declared differently by the kits 'toy_bk_a' and 'toy_bk_b'"):
+            baselines.kinds()
+        kit.register(_Kit("toy_bk_b", own=("toy_pd",)), replace=True)
+        with pytest.raises(kit.KitError, match="controller kind of kit 'toy_bk_b' and a baseline kind of kit "
+                                               "'toy_bk_a'"):
+            baselines.is_baseline("toy_pd")
+    finally:
+        for n in names:
+            kit.unregister(n)
+    assert "toy_pd" not in baselines.kinds()
