@@ -785,12 +785,19 @@ def main(argv=None) -> int:
         return code
     finally:
         restore()
-        # the command is done and its files closed: what it loaded stays out of the interpreter's last garbage
-        # collection at exit, which otherwise traverses every object of python-control, scipy and matplotlib
-        # (0.3 s of `geosmc report`'s wall time, measured: 0.34 → 0.05 s after `import control`)
-        import gc
 
-        gc.freeze()
+
+def console() -> None:
+    """The ``geosmc`` command (and ``python -m geosmc.cli``): :func:`main`, then the process's exit. Before it,
+    what the command loaded is frozen out of the interpreter's last garbage collection at exit, which otherwise
+    traverses every object of python-control, scipy and matplotlib (measured after ``import control``: exit
+    0.34 s → 0.05 s). Only here, where the process ends: ``main()`` called in a process that goes on (a test, a
+    script) leaves its garbage collector alone."""
+    code = main()
+    import gc
+
+    gc.freeze()
+    sys.exit(code)
 
 
 def _error_exit(exc: Exception) -> int | None:
@@ -841,4 +848,4 @@ def _terminate_as_exit():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    console()

@@ -169,3 +169,25 @@ def test_simulate_smooth_smc_on_the_fmu_backend_and_compare(tmp_path, capsys, fm
     rc, _, err = run(capsys, "simulate", "unicycle", "--set", "controller.kind=smooth_smc", "--backend", "python",
                      "--sample-time", "0", "--out", tmp_path / "x")
     one_line_error(rc, err, "--sample-time 0")
+
+
+def test_main_in_process_leaves_the_garbage_collector_alone(capsys):
+    """Only the console entry freezes the collector before the process exits; main() called in a process that
+    goes on (here: the test run) does not (a frozen heap is never collected again)."""
+    import gc
+
+    before = gc.get_freeze_count()
+    assert cli.main(["spec", "list"]) == 0
+    assert gc.get_freeze_count() == before
+
+
+def test_the_console_entry_passes_the_exit_status_on(tmp_path):
+    import subprocess
+    import sys
+
+    p = subprocess.run([sys.executable, "-m", "geosmc.cli", "spec", "show", "no_such_spec"], capture_output=True,
+                       text=True)
+    assert p.returncode == 2 and "no_such_spec" in p.stderr
+    p = subprocess.run([sys.executable, "-c", "import sys; sys.argv = ['geosmc', 'spec', 'list']; "
+                        "from geosmc.cli import console; console()"], capture_output=True, text=True)
+    assert p.returncode == 0 and "unicycle" in p.stdout
