@@ -31,8 +31,11 @@ def _alive(pid) -> bool:
 
 
 def _pid_into(path):
-    with open(path, "w") as fh:
+    """Write this process's pid to ``path`` atomically: a reader polling for the file never sees it empty."""
+    tmp = f"{path}.{os.getpid()}.tmp"
+    with open(tmp, "w") as fh:
         fh.write(str(os.getpid()))
+    os.replace(tmp, path)
 
 
 def _gone_soon(pid, seconds=10.0) -> bool:
