@@ -119,7 +119,8 @@ def samson_gains(alpha: float, beta: float, nu_bar: float, c_V: float = 0.01, ta
 PEAK_RULE = """Alternative rule "peak" (--gain-rule peak): the same family of gains as above with the kinematic rate α
 of each baseline (β, c_V and the rest unchanged) chosen by bisection on log α so that its peak applied ‖τ‖ on the
 scenario, over the window [0, T_w] (unicycle: min(t_end, 10 s); spacecraft: t_end), equals the geometric law's peak
-over the same window (relative tolerance 1e-3 on α). The full-run peak is reported; the table says when it differs."""
+over the same window (relative tolerance 1e-3 on α). The full-run peak is reported; the table says when it differs.
+Controllers that keep the spec's own gains (integral_smc: λ, k_s, k_i = k_s/4) are tuned by neither rule."""
 
 
 def match_peak(make_law, alpha0: float, target: float, peak_of, *, factor: float = 10.0, rtol: float = 1e-3):

@@ -266,8 +266,10 @@ def make_controllers(sc: Scenario, names=None, gain_rule: str = "rate") -> dict:
     family = {n: (lambda a, make=make: make(sc.system, a, beta, sc.tau_max, ctx))
               for n, make in kit.baselines.items() if make is not None}
     geo.name = "geometric_smc"
+    matched = {n for n, make in kit.baselines.items()
+               if make is not None and getattr(make, "matched", True)}  # SystemKit.own_gains: not tuned
     out = {}
-    if gain_rule == "peak" and any(n in family for n in names):
+    if gain_rule == "peak" and matched.intersection(names):
         from .run import peak_torque
 
         window = kit.peak_window(sc.t_end)
@@ -275,10 +277,13 @@ def make_controllers(sc: Scenario, names=None, gain_rule: str = "rate") -> dict:
     for n in names:
         if n not in family:
             out[n] = geo
-        elif gain_rule == "rate":
+        elif gain_rule == "rate" or n not in matched:
             out[n] = family[n](alpha)
         else:
-            a = rule.match_peak(family[n], alpha, target, lambda law: peak_torque(sc, law, window))
+            try:
+                a = rule.match_peak(family[n], alpha, target, lambda law: peak_torque(sc, law, window))
+            except ValueError as e:
+                raise ValueError(f"{n}: {e}") from None
             out[n] = family[n](a)
             out[n].peak_window_s = window
     return out

@@ -268,6 +268,14 @@ class SystemKit:
     def _make_baselines(self) -> dict:
         return {"geometric_smc": None}
 
+    @staticmethod
+    def own_gains(maker):
+        """Mark a ``baselines`` maker whose law keeps the spec's own gains (e.g. the geometric law with integral
+        action): compare's gain rule, "rate" or "peak", does not tune it; it is built once with the rule's α
+        unused. Returns ``maker``."""
+        maker.matched = False
+        return maker
+
     robustness_off: dict = {}  # runner keyword (a robustness input) -> its value when off
 
     def robustness_kwargs(self, plant, model, h: float, **inputs) -> dict:

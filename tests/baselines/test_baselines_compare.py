@@ -35,6 +35,25 @@ def test_unicycle_converges(name):
     assert e[-1] < 0.1 * e[0]
 
 
+def test_peak_rule_leaves_the_own_gain_controllers_alone():
+    """--gain-rule peak tunes the matched baselines only: integral_smc keeps the spec's λ, k_s and k_i = k_s/4 (its
+    α-free maker made the bisection bracket a constant peak and compare exit with "not bracketed"), and mrp_pd's
+    peak over the window equals the geometric law's to the rule's tolerance (rtol 1e-3 on α)."""
+    from geosmc.compare.run import peak_torque
+    from geosmc.spec import load_spec as load
+
+    sc = build_scenario(load("spacecraft_slew", ["run.t_end=20.0", "initial.rotvec0=[1.0, -1.0, 0.5]"]).data)
+    own = make_controllers(sc, ["integral_smc"], "peak")["integral_smc"]
+    g = own.gains
+    assert (g.lambda_, g.k_s, g.k_i) == (sc.geometric["lambda"], sc.geometric["k_s"], sc.geometric["k_s"] / 4)
+    laws = make_controllers(sc, ["geometric_smc", "integral_smc", "mrp_pd"], "peak")
+    assert laws["integral_smc"].gains == g
+    window = laws["mrp_pd"].peak_window_s
+    assert not hasattr(laws["integral_smc"], "peak_window_s")
+    target = peak_torque(sc, laws["geometric_smc"], window)
+    assert peak_torque(sc, laws["mrp_pd"], window) == pytest.approx(target, rel=5e-3)
+
+
 def test_settling_time_and_metrics_on_hand_series():
     t = np.arange(10) * 0.5
     e = np.array([1.0, 0.5, 2e-3, 5e-4, 2e-3, 5e-4, 4e-4, 3e-4, 2e-4, 1e-4])

@@ -73,7 +73,7 @@ class SpacecraftKit(FolderCampaign, ModuleSchemaKit):
                 S, _rule.quaternion_smc_gains(S.J, a, b, tau_max)),
             # the integral law with the spec's own λ, k_s (not a matched rate) and its defaults k_i = k_s/4,
             # integral_limit = schema.INTEGRAL_KEYS' (docs/integral_smc.md)
-            "integral_smc": lambda S, a, b, tau_max, ctx: _integral_smc(S, ctx["geometric"], tau_max),
+            "integral_smc": self.own_gains(lambda S, a, b, tau_max, ctx: _integral_smc(S, ctx["geometric"], tau_max)),
         }
 
     def robustness_kwargs(self, plant, model, h, **inputs):
