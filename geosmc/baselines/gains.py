@@ -136,6 +136,10 @@ def match_peak(make_law, alpha0: float, target: float, peak_of, *, factor: float
 
     lo, hi = alpha0 / factor, alpha0 * factor
     f_lo, f_hi = excess(lo), excess(hi)
+    if not (f_lo < 0 < f_hi) and abs(f_hi - f_lo) <= rtol * target:
+        raise ValueError(f"peak rule: the peak ‖τ‖ does not depend on α ∈ [{lo:.3g}, {hi:.3g}] ({f_lo + target:.4g}, "
+                         f"{f_hi + target:.4g} N m; the geometric law's {target:.4g} N m): the feed-forward or the "
+                         f"initial rate error sets it, so no α matches it; use --gain-rule rate")
     if not (f_lo < 0 < f_hi):
         raise ValueError(f"peak rule: target peak {target:.4g} N m not bracketed by α ∈ [{lo:.3g}, {hi:.3g}] "
                          f"(peaks {f_lo + target:.4g}, {f_hi + target:.4g} N m)")
