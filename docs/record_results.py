@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
+import math
 import os
 import platform
 import shutil
@@ -45,6 +46,55 @@ RECORDS = {
     "compare_rotor_slew": ("geosmc compare rotor_slew",
                            ["-m", "geosmc.cli", "compare", "rotor_slew", "--out", "{out}"], ("compare.json",)),
 }
+
+# docs/comparisons.md's figures (docs/comparisons.md.in refers to these folders)
+_SC3 = "geometric_smc,mrp_pd,quaternion_smc"
+
+
+def _compare(title, spec, sets=(), extra=()):
+    argv = ["-m", "geosmc.cli", "compare", spec]
+    for s in sets:
+        argv += ["--set", s]
+    return (title, argv + list(extra) + ["--out", "{out}"], ("compare.json",))
+
+
+def _rotvec(deg: float) -> str:
+    """ϑ₀ about (1, −1, 0.5)/1.5 (a unit axis) as a rotation vector, rad."""
+    return json.dumps([math.radians(deg) * c / 1.5 for c in (1.0, -1.0, 0.5)])
+
+
+for _deg in (30, 90, 150, 179):
+    RECORDS[f"compare_hold_{_deg}"] = _compare(
+        f"geosmc compare spacecraft_track, hold at R_d = I from {_deg}°, 2000 s", "spacecraft_track",
+        ['reference.kind="hold"', f"initial.rotvec0={_rotvec(_deg)}", "run.t_end=2000"], ["--controllers", _SC3])
+
+_SLEW_INPUTS = {  # each robustness input of spacecraft_robust alone on the slew, then all of them
+    "const": ["plant.tau_dist=[2e-5,-1e-5,1.5e-5]"],
+    "harmonic": ["plant.tau_dist_amp=[5e-5,5e-5,5e-5]", "plant.tau_dist_freq=[0.0011,0.0022,0.0011]"],
+    "gravity": ["plant.orbit_rate=0.0011"],
+    "friction": ["plant.friction_coulomb=[5e-4,5e-4,5e-4]", "plant.friction_viscous=[2e-6,2e-6,2e-6]"],
+    "noise": ["plant.attitude_noise=5e-5", "plant.rate_noise=1e-6"],
+    "model": ["controller.J=[[945,0,0],[0,760,0],[0,0,630]]"],
+}
+for _k, _sets in _SLEW_INPUTS.items():
+    RECORDS[f"compare_slew_only_{_k}"] = _compare(f"geosmc compare spacecraft_slew, {_k} input alone",
+                                                  "spacecraft_slew", _sets, ["--controllers", _SC3, "--backend", "fmu"])
+RECORDS["compare_slew_robust"] = _compare(
+    "geosmc compare spacecraft_slew with spacecraft_robust's inputs", "spacecraft_slew",
+    [s for k, v in _SLEW_INPUTS.items() if k != "model" for s in v], ["--controllers", _SC3, "--backend", "fmu"])
+
+_UNI_INPUTS = {"taumax": ["plant.tau_max=0.5"], "noise": ["plant.pose_noise=1e-4", "plant.heading_noise=1e-3"]}
+for _k, _sets in _UNI_INPUTS.items():
+    RECORDS[f"compare_unicycle_only_{_k}"] = _compare(f"geosmc compare unicycle, {_k} input alone", "unicycle",
+                                                      _sets, ["--backend", "fmu"])
+RECORDS["compare_unicycle_robust"] = _compare("geosmc compare unicycle with unicycle_robust's inputs", "unicycle",
+                                              [s for v in _UNI_INPUTS.values() for s in v], ["--backend", "fmu"])
+
+# the time-series figures no command's JSON holds (docs/measure_comparisons.py, FMU backend)
+for _m in ("slew_zoh", "unicycle_transient", "unicycle_zoh", "mrp_pid", "spacecraft_robust", "slew_model",
+           "unicycle_noise"):
+    RECORDS[f"measure_{_m}"] = (f"docs/measure_comparisons.py {_m}",
+                                ["docs/measure_comparisons.py", _m, "--out", "{out}"], ("measure.json",))
 
 
 def _commit() -> str:
