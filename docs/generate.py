@@ -8,7 +8,9 @@ Every generated page comes from one source, so that no table is typed by hand:
 - ``generated/cli_reference.md``: every subcommand and option of ``geosmc.cli.build_parser()``;
 - ``fmus/models/<Model>.md`` and ``generated/fmu_units.md``: one page per ``fmu_src/*/variables.json``;
 - ``generated/results_tables.md``: the tables of the JSON files under ``docs/results/`` (written by ``make results``:
-  the commands' own JSON output, each folder stamped with the commit and the machine in ``stamp.json``).
+  the commands' own JSON output, each folder stamped with the commit and the machine in ``stamp.json``);
+- ``generated/comparisons.md``: ``comparisons.md.in`` (the prose of the comparison page) with each ``{{ … }}``
+  replaced by a value of those JSON files (:func:`render`: strict, a missing record or field fails the build).
 
 The generated files are not committed (``docs/.gitignore``); tests/docs/test_generated_pages.py checks that each
 page follows its source.
@@ -202,16 +204,236 @@ def results_tables(results: Path | None = None) -> str:
         cmp_p = folder / "compare.json"
         if cmp_p.is_file():
             data = json.loads(cmp_p.read_text())
-            meta = data.get("meta", {})
+            meta = data.get("meta", data)  # compare.json keeps backend and gain rule at its top level
             if meta.get("backend"):
                 L += [f"Backend: `{meta['backend']}`; gain rule: `{meta.get('gain_rule', '?')}`.", ""]
             L += [table_markdown(data["rows"]), ""]
+        if (folder / "measure.json").is_file():
+            L += ["Figures of the [comparison page](comparisons.md) (`measure.json`).", ""]
         bench_p = folder / "cli_bench.json"
         if bench_p.is_file():
             L += _cli_bench_table(json.loads(bench_p.read_text())) + [""]
         for fig in sorted(folder.glob("*.png")):
             L += [f"![{fig.stem}](/results/{folder.name}/{fig.name})", ""]
     return "\n".join(L) if L else "No results committed yet (`make results`).\n"
+
+
+# ------------------------------------------------------------------------------------------------ comparisons
+class TemplateError(Exception):
+    """A placeholder of a page template that does not evaluate (a missing record, row or field): the build fails."""
+
+
+# compare.json's columns under the short names a template uses
+COLUMNS = {"ts3": "settling_time_0.001_s", "ts6": "settling_time_1e-06_s", "rms": "rms_error_after_settling",
+           "peak": "peak_tau_Nm", "energy": "integral_tau2_N2m2s", "wheel": "peak_wheel_speed_rad_s",
+           "tsat": "time_in_saturation_s", "tv": "chattering_Nm_per_s", "final": "final_pose_error",
+           "rate": "slowest_linear_rate_per_s", "poles": "linear_poles"}
+# the formats of the results tables (geosmc.compare.table_markdown), for cells a template lays out itself
+CELL = {"ts3": ".1f", "ts6": ".1f", "rms": ".2e", "peak": ".3g", "energy": ".3g", "wheel": ".4g", "tsat": ".4g",
+        "tv": ".3g", "final": ".2e", "rate": ".4g"}
+
+
+class Strict(dict):
+    """A JSON object whose missing key raises a KeyError naming where it was looked for."""
+
+    def __init__(self, data, where: str):
+        super().__init__(data)
+        self.where = where
+
+    def __getitem__(self, key):
+        if key not in self:
+            raise KeyError(f"{self.where}: no field {key!r} (has {', '.join(map(str, self)) or 'none'})")
+        v = dict.__getitem__(self, key)
+        return Strict(v, f"{self.where}.{key}") if isinstance(v, dict) else v
+
+    __getattr__ = __getitem__
+
+
+def fmt(v, spec: str = ".4g") -> str:
+    """One number as the page shows it: a Python format spec, ``sN`` (N significant digits, 1.23e-4 below 1e-2),
+    a trailing ``?`` to show None (never, NaN) as —; a string as it is; None without ``?`` is an error."""
+    dash = spec.endswith("?")
+    spec = spec.rstrip("?")
+    if isinstance(v, str):
+        return v
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        if dash:
+            return "—"
+        raise TemplateError("a number is None (never / NaN): add '?' to the format to show it as —")
+    if spec.startswith("s"):
+        n = int(spec[1:])
+        if v != 0 and (abs(v) < 1e-2 or abs(v) >= 1e5):
+            m, e = f"{v:.{n - 1}e}".split("e")
+            return f"{m}e{int(e)}"
+        return f"{v:.{n}g}"
+    return format(v, spec)
+
+
+class Records:
+    """The folders of docs/results a template refers to, read once (``results``: default docs/results)."""
+
+    def __init__(self, results: Path):
+        self.results = Path(results)
+        self.used: list = []
+        self._cache: dict = {}
+
+    def folder(self, name: str) -> Path:
+        f = self.results / name
+        if not (f / "stamp.json").is_file():
+            raise TemplateError(f"no recorded folder {f} (python docs/record_results.py {name})")
+        if name not in self.used:
+            self.used.append(name)
+        return f
+
+    def json(self, name: str, file: str) -> Strict:
+        key = (name, file)
+        if key not in self._cache:
+            p = self.folder(name) / file
+            if not p.is_file():
+                raise TemplateError(f"{name}: no {file}")
+            self._cache[key] = Strict(json.loads(p.read_text()), f"{name}/{file}")
+        return self._cache[key]
+
+    def stamp(self, name: str) -> Strict:
+        return self.json(name, "stamp.json")
+
+    def compare(self, name: str) -> Strict:
+        return self.json(name, "compare.json")
+
+    def row(self, name: str, controller: str, case: str = "nominal") -> Strict:
+        rows = [r for r in self.compare(name)["rows"] if r["controller"] == controller and r["case"] == case]
+        if len(rows) != 1:
+            raise KeyError(f"{name}/compare.json: {len(rows)} rows for controller {controller!r}, case {case!r}")
+        r = rows[0]
+        return Strict({**r, **{k: r[c] for k, c in COLUMNS.items() if c in r},
+                       "gains_": json.loads(r["gains"]) if "gains" in r else {}}, f"{name}[{controller}, {case}]")
+
+    def measure(self, name: str) -> Strict:
+        return self.json(name, "measure.json")["values"]
+
+
+def _namespace(rec: Records) -> dict:
+    import numpy as np
+
+    def row(name, controller, case="nominal"):
+        return rec.row(name, controller, case)
+
+    def gains(name, controller, case="nominal"):
+        return row(name, controller, case)["gains_"]
+
+    def stamp(*names):
+        """The measurement line of a block: commit, date and command of each record it reads."""
+        parts = []
+        for n in names:
+            s = rec.stamp(n)
+            parts.append(f"`{s['command']}` at commit `{s['commit']}` ({s['date']})")
+        return "*Measured: " + "; ".join(parts) + ".*"
+
+    def table(name):
+        from geosmc.compare import table_markdown
+
+        return table_markdown(rec.compare(name)["rows"]) + "\n\n" + stamp(name)
+
+    def cells(name, controller, *cols, case="nominal"):
+        r = row(name, controller, case)
+        return " / ".join(fmt(r[c], CELL[c] + "?") for c in cols)
+
+    def poles(name, controller, case="nominal"):
+        """The linearized poles as the page writes them: −0.01 (×3), −0.02 …"""
+        out, vals = [], row(name, controller, case)["poles"].split()
+        i = 0
+        while i < len(vals):
+            j = i
+            while j < len(vals) and vals[j] == vals[i]:
+                j += 1
+            v = vals[i].replace("-", "−")
+            out.append(v if j - i == 1 else f"{v} (×{j - i})")
+            i = j
+        return ", ".join(out)
+
+    def spread(values, spec=".0f"):
+        """min–max of a few numbers (the same once when they round alike)."""
+        lo, hi = fmt(min(values), spec), fmt(max(values), spec)
+        return lo if lo == hi else f"{lo}–{hi}"
+
+    def command(name):
+        return rec.stamp(name)["command"]
+
+    def check(cond, message):
+        """A claim of the prose that the records must bear out (else the build fails: fix the sentence)."""
+        if not cond:
+            raise TemplateError(f"the records contradict the prose: {message}")
+        return ""
+
+    def pole(name, controller, i, case="nominal"):
+        return float(row(name, controller, case)["poles"].split()[i])
+
+    def vec(v, spec=".4g"):
+        return "(" + ", ".join(fmt(float(x), spec).replace("-", "−") for x in v) + ")"
+
+    def rel(a, b):
+        return abs(a - b) / max(abs(a), abs(b)) if a != b else 0.0
+
+    def maxrel(pairs, cols=("ts3", "ts6", "rms", "peak", "energy", "wheel", "tsat", "tv", "final")):
+        """The largest relative difference of the metric columns over pairs of rows (None = None: equal)."""
+        out = 0.0
+        for a, b in pairs:
+            for c in cols:
+                x, y = a[c], b[c]
+                if (x is None) != (y is None):
+                    return math.inf
+                if x is not None:
+                    out = max(out, rel(x, y))
+        return out
+
+    def deg(e):
+        """The rotation angle (degrees) of an attitude error e = ‖I − R‖_F = 2√2 sin(ϑ/2)."""
+        return math.degrees(2 * math.asin(e / (2 * math.sqrt(2))))
+
+    return {"row": row, "gains": gains, "command": command, "check": check, "pole": pole, "vec": vec, "rel": rel,
+            "maxrel": maxrel, "deg": deg, "m": rec.measure, "compare": rec.compare, "stamp": stamp, "table": table,
+            "cells": cells, "poles": poles, "spread": spread, "np": np, "math": math, "abs": abs, "min": min,
+            "max": max, "sum": sum, "len": len, "round": round, "float": float, "sorted": sorted, "zip": zip,
+            "all": all, "any": any, "tuple": tuple, "fmt": fmt, "minputs": lambda name: rec.json(name, "measure.json")[
+                "inputs"], "__builtins__": {}}
+
+
+def render(template: str, results: Path | None = None, *, where: str = "template") -> str:
+    """Replace every ``{{ expression | format }}`` of ``template`` by its value (docs/comparisons.md.in: the
+    expressions read the recorded JSON through ``row``, ``m``, ``gains``, ``table``, ``stamp`` …; format as
+    :func:`fmt`, default ``.4g``). Strict: an expression that fails raises :class:`TemplateError` with its line."""
+    import re
+
+    rec = Records(Path(results) if results is not None else DOCS / "results")
+    ns = _namespace(rec)
+    pattern = re.compile(r"\{\{(.*?)\}\}", re.S)
+    # `{% let NAME = expression %}` lines (a record's name, a row): evaluated in order, removed from the page
+    for m in re.finditer(r"^\{%\s*let\s+(\w+)\s*=\s*(.*?)\s*%\}[ \t]*\n", template, re.M):
+        line = template.count("\n", 0, m.start()) + 1
+        try:
+            ns[m.group(1)] = eval(m.group(2), ns)  # noqa: S307 — the project's own template (ns: its globals)
+        except Exception as exc:  # noqa: BLE001
+            raise TemplateError(f"{where}:{line}: let {m.group(1)}: {type(exc).__name__}: {exc}") from exc
+    template = re.sub(r"^\{%\s*let\s+.*?%\}[ \t]*\n", "\x00\n", template, flags=re.M)  # lines kept for errors
+
+    def sub(m):
+        body = m.group(1)
+        expr, _, spec = body.rpartition("|") if "|" in body else (body, "", "")  # a template's expressions use no |
+        expr, spec = expr.strip(), spec.strip() or ".4g"
+        line = template.count("\n", 0, m.start()) + 1
+        try:
+            v = eval(expr, ns)  # noqa: S307 — the project's own template
+            return fmt(v, spec)
+        except Exception as exc:  # noqa: BLE001 — every failure is the template's, reported with its line
+            raise TemplateError(f"{where}:{line}: {{{{{body}}}}}: {type(exc).__name__}: {exc}") from exc
+
+    return pattern.sub(sub, template).replace("\x00\n", "")
+
+
+def comparisons_page(results: Path | None = None, template: Path | None = None) -> str:
+    """docs/comparisons.md.in rendered from the records under docs/results."""
+    template = Path(template) if template is not None else DOCS / "comparisons.md.in"
+    return render(template.read_text(), results, where=template.name)
 
 
 # ------------------------------------------------------------------------------------------------------ write
@@ -226,7 +448,8 @@ def write_all(out: Path | None = None, *, fmu_src: Path | None = None, results: 
     out = Path(out) if out is not None else DOCS
     pages = {out / "generated" / "specs_tables.md": specs_tables(),
              out / "generated" / "cli_reference.md": cli_reference(),
-             out / "generated" / "results_tables.md": results_tables(results)}
+             out / "generated" / "results_tables.md": results_tables(results),
+             out / "generated" / "comparisons.md": comparisons_page(results)}
     decls = fmu_declarations(fmu_src)
     pages[out / "generated" / "fmu_units.md"] = fmu_units(decls)
     models = out / "fmus" / "models"
