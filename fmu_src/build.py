@@ -37,7 +37,7 @@ MODELS = sorted(d for d in os.listdir(HERE) if os.path.isfile(os.path.join(HERE,
 BASELINE_MODELS = ["SpacecraftMRPFeedback", "SpacecraftQuaternionSMC", "UnicycleKanayama", "UnicycleSamson"]
 COMMON = os.path.join(HERE, "common")
 COMMON_HEADERS = ["model.h", "instance.h", "cs_solver.h", "so3.h", "se2.h", "spacecraft_inertia.h", "unicycle_tracking.h",
-                  "noise.h", "rules.h", "rotor.h", "rotor_smc.h", "spacecraft_smc.h", "integral_smc.h"]
+                  "unicycle_wheels.h", "noise.h", "rules.h", "rotor.h", "rotor_smc.h", "spacecraft_smc.h", "integral_smc.h"]
 COMMON_SOURCES = ["instance.c", "cs_solver.c"]
 CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-fvisibility=hidden", "-fPIC", "-shared"]
 PLATFORM = "linux64"

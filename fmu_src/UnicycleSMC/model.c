@@ -38,8 +38,7 @@
 #include "model.h"
 #include "se2.h"
 #include "rules.h"
-
-#define AUX_MBAR 0  /* 4 */
+#include "unicycle_wheels.h"
 
 enum { KIN_PAPER = 1, KIN_SMOOTH = 2 };
 
@@ -66,14 +65,7 @@ int model_check_parameters(ModelInstance *M) {
     return bad;
 }
 
-void model_initialize(ModelInstance *M) {
-    double mu = M->r[VR_mu], JR = M->r[VR_J_R], Js = M->r[VR_J_sigma], rho = M->r[VR_rho], d = M->r[VR_d];
-    double a = 0.25 * rho * rho * mu, b = 0.25 * rho * rho / (d * d) * JR;
-    M->aux[AUX_MBAR + 0] = Js + a + b;
-    M->aux[AUX_MBAR + 1] = a - b;
-    M->aux[AUX_MBAR + 2] = a - b;
-    M->aux[AUX_MBAR + 3] = Js + a + b;
-}
+void model_initialize(ModelInstance *M) { unicycle_mbar_initialize(M); }
 
 static double beta_of(double zx, double zy) {
     if (zx == 0.0 && zy == 0.0) return 0.0;

@@ -11,18 +11,10 @@
 #include "model.h"
 #include "se2.h"
 #include "rules.h"
+#include "unicycle_wheels.h"
 
-#define AUX_MBAR 0  /* 4 */
-
-/* Mbar = J_sigma I + A^T diag(mu, mu, J_R) A (eq. DynRM), stored in aux[AUX_MBAR..+3]. */
-static inline void unicycle_tracking_initialize(ModelInstance *M) {
-    double mu = M->r[VR_mu], JR = M->r[VR_J_R], Js = M->r[VR_J_sigma], rho = M->r[VR_rho], d = M->r[VR_d];
-    double a = 0.25 * rho * rho * mu, b = 0.25 * rho * rho / (d * d) * JR;
-    M->aux[AUX_MBAR + 0] = Js + a + b;
-    M->aux[AUX_MBAR + 1] = a - b;
-    M->aux[AUX_MBAR + 2] = a - b;
-    M->aux[AUX_MBAR + 3] = Js + a + b;
-}
+/* the wheel mass matrix Mbar (aux[AUX_MBAR..+3]), set at initialization */
+static inline void unicycle_tracking_initialize(ModelInstance *M) { unicycle_mbar_initialize(M); }
 
 static inline int check_positive(ModelInstance *M, const unsigned *vr, unsigned n) {
     int bad = check_positive_params(M, vr, n);
