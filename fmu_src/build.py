@@ -33,7 +33,7 @@ import generate  # noqa: E402
 # every model is a folder with a variables.json (its model.c beside it): the list is read from the folders, so adding
 # a model touches only its own folder
 MODELS = sorted(d for d in os.listdir(HERE) if os.path.isfile(os.path.join(HERE, d, "variables.json")))
-# the baseline controllers of geosmc.baselines (issue 11), built with the rest; their tests: tests/baselines
+# the baseline controllers of the kits' baseline laws (geosmc/systems/<kit>/, issue 11), built with the rest; their tests: tests/baselines
 BASELINE_MODELS = ["SpacecraftMRPFeedback", "SpacecraftQuaternionSMC", "UnicycleKanayama", "UnicycleSamson"]
 COMMON = os.path.join(HERE, "common")
 COMMON_HEADERS = ["model.h", "instance.h", "cs_solver.h", "so3.h", "se2.h", "spacecraft_inertia.h", "unicycle_tracking.h",

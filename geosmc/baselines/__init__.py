@@ -1,16 +1,21 @@
-"""Baseline controllers with the geometric law's interface (evaluate(g, r, rdot, p, ref) -> (tau, diag)):
-spacecraft — MRP PD feedback with feed-forward (Schaub & Junkins; ``mrp_pid``: with the integral term, a sampled-data
-controller state) and quaternion sliding mode with a boundary layer
-(Crassidis & Markley); unicycle — Kanayama et al. (1990) and Samson's time-varying tracker, each with a torque-level
-backstepping inner loop. Gains: geosmc.baselines.gains (one rule, documented there). A system's own baseline
-derives from ``BaselineLaw`` (model, gains, call) and its gains from ``MatchedRates`` (record names, range checks)."""
-from ._common import BaselineLaw, MatchedRates
-from .kanayama import KanayamaGains, KanayamaTracking
-from .mrp_feedback import MRPFeedback, MRPFeedbackGains, mrp_from_quaternion, mrp_shadow_switch, mrp_to_rotation
-from .quaternion_smc import QuaternionSMCGains, QuaternionSlidingMode
-from .samson import SamsonGains, SamsonTracking
+"""Baseline controllers, the generic part: what every system's baseline laws share, with the geometric law's
+interface (``evaluate(g, r, rdot, p, ref) -> (tau, diag)``).
 
+- ``BaselineLaw`` (the model, the gains, the call, the plant check) and ``MatchedRates`` (the gains' record names and
+  range checks): the bases a system's own baseline and its gains derive from (geosmc.baselines._common);
+- ``gains``: the gain-matching rule of ``geosmc compare`` (one decay-rate budget for every controller; the peak rule);
+- ``linear``: the linearization at the identity compare reads its "lin. rate" from, in the chart of the law's kit;
+- ``CONTROLLERS``: system kind -> the controllers ``geosmc compare`` runs (each kit's ``baselines``).
 
+A system's baseline laws, what they share and its part of the gain rule live in its kit's folder
+(``geosmc/systems/<name>/``), deriving from these bases. The names the kits' laws once
+exported here resolve through the registry (``SystemKit.moved``), and so do ``<KIND>_CONTROLLERS`` (the controller
+names of a kind); an old submodule path of a moved law is its kit's module (``geosmc.systems.kit.alias_moved``)."""
+from ..systems import kit as _kit
+from ._common import BaselineLaw as BaselineLaw, MatchedRates as MatchedRates  # the generic bases (re-exported)
+
+_GENERIC = ["CONTROLLERS", "BaselineLaw", "MatchedRates"]
+_kit.alias_moved(__name__)
 
 
 class _Controllers(dict):
@@ -18,14 +23,10 @@ class _Controllers(dict):
     dict object: one line in it registers a controller; geosmc.systems.kit)."""
 
     def __missing__(self, kind):
-        from ..systems import kit
-
-        return kit.get(kind).baselines
+        return _kit.get(kind).baselines
 
     def __iter__(self):
-        from ..systems import kit
-
-        return iter(kit.names())
+        return iter(_kit.names())
 
     def items(self):
         return [(k, self[k]) for k in self]
@@ -34,13 +35,17 @@ class _Controllers(dict):
 CONTROLLERS = _Controllers()
 
 
-def __getattr__(name):  # the paper kits' controller names, kept for existing callers
-    if name in ("SPACECRAFT_CONTROLLERS", "UNICYCLE_CONTROLLERS"):
-        return tuple(CONTROLLERS[name.split("_")[0].lower()])
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+def _controller_names() -> list:
+    return [f"{k.upper()}_CONTROLLERS" for k in _kit.names()]
 
 
-__all__ = ["MRPFeedback", "MRPFeedbackGains", "QuaternionSlidingMode", "QuaternionSMCGains", "KanayamaTracking",
-           "KanayamaGains", "SamsonTracking", "SamsonGains", "mrp_from_quaternion", "mrp_shadow_switch",
-           "mrp_to_rotation", "CONTROLLERS", "SPACECRAFT_CONTROLLERS", "UNICYCLE_CONTROLLERS", "BaselineLaw",
-           "MatchedRates"]
+def __getattr__(name):
+    if name == "__all__":  # the generic names, then every kit's moved ones (``from geosmc.baselines import *``)
+        return _GENERIC + [n for n in _kit.moved_names(__name__) if n not in _GENERIC] + _controller_names()
+    if name.endswith("_CONTROLLERS") and name in _controller_names():  # a kind's controller names
+        return tuple(CONTROLLERS[name[:-len("_CONTROLLERS")].lower()])
+    return _kit.moved(__name__, name)
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__getattr__("__all__")))

@@ -1,7 +1,7 @@
 """Campaigns over several controllers (``geosmc campaign SPEC ... --controllers a,b,c``): every sample runs with every
 listed controller on the same sampled inputs (paired), one row per (sample, controller).
 
-Names are those of ``geosmc compare`` (geosmc.baselines.SPACECRAFT_CONTROLLERS / UNICYCLE_CONTROLLERS:
+Names are those of ``geosmc compare`` (each kit's ``baselines``, geosmc.baselines.CONTROLLERS:
 ``geometric_smc``, ``mrp_pd``, ``quaternion_smc``; ``geometric_smc``, ``kanayama``, ``samson``); ``geometric`` is
 accepted for ``geometric_smc``.
 

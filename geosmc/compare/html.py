@@ -140,7 +140,7 @@ actuator limits τ_max = {sc.tau_max:g} N m, wheel speed limit = {sc.phi_dot_max
 <h2>Linearized closed-loop poles (1/s)</h2><p>{html.escape(lin_note)}, no actuator limits.</p>
 <table><tr><th>controller</th><th>case</th><th>poles</th></tr>{poles}</table>
 <h2>Gains</h2><table><tr><th>controller</th><th>case</th><th>gains</th></tr>{gains}</table>
-<h3>Gain-matching rule used: {html.escape(out.get("gain_rule", "rate"))}</h3><pre>{html.escape(RULE)}</pre>
+<h3>Gain-matching rule used: {html.escape(out.get("gain_rule", "rate"))}</h3><pre>{html.escape(RULE + _kit.get(sc.kind).matching_rule)}</pre>
 <pre>{html.escape(PEAK_RULE)}</pre>
 <h2>Scenario spec</h2><pre>{html.escape(json.dumps(sc.spec, indent=1, default=str))}</pre>
 </body></html>"""

@@ -45,7 +45,7 @@ def rule_law(spec):
 
 def controller_law(spec):
     """(law, info) of a baseline spec: the law on the controller's model of the plant with the rule's gains
-    overridden by the keys the spec gives (the keys are the gains dataclass fields, geosmc.baselines.*Gains).
+    overridden by the keys the spec gives (the keys are the fields of the kit's gains dataclass, e.g. geosmc.systems.<kit>.<law>.*Gains).
     info = {"kind", "fmu", "gains" (the spec's names; plus ``tau_max``, N m, the law's clip = plant.tau_max as in
     compare, and the unicycle's inner-loop ``k_s``), "gain_source" (key -> "spec" | "rule"), "rule" (the matching
     rule's inputs: name, alpha, beta in 1/s, the unicycle's nu_bar in m/s)}."""

@@ -299,6 +299,12 @@ class SystemKit:
         """The geometric law of controller gains ``gains`` on ``model`` (kits override; default: ``build``)."""
         raise KitError(f"system {self.name!r}: build_law")
 
+    @property
+    def matching_rule(self) -> str:
+        """The kit's part of compare's gain-matching rule: how its baselines' gains follow from the budget (α, β)
+        (compare.html prints it after geosmc.baselines.gains.RULE); none by default."""
+        return ""
+
     def linearization_speed(self, scenario) -> float:
         """The reference speed (m/s) compare linearizes the controllers along (0: with the reference at rest)."""
         return 0.0
@@ -568,6 +574,54 @@ def moved_names(module: str) -> list:
             mod = importlib.import_module(target)
             out += [n for n in getattr(mod, "__all__", dir(mod)) if not n.startswith("_")]
     return sorted(set(out))
+
+
+def moved_module(fullname: str) -> str | None:
+    """The kit module a whole shared module ``fullname`` moved to (a kit's ``moved[fullname]`` naming one module),
+    or None."""
+    for k in kits():
+        target = k.moved.get(fullname)
+        if isinstance(target, str):
+            return target
+    return None
+
+
+class _MovedModules:
+    """The import-system finder and loader of :func:`alias_moved`: ``import package.old`` where ``package.old`` has no
+    file of its own and a kit moved it whole (``moved_module``) gives the kit's module itself (the same object, with
+    its own name and spec), so that ``from package.old import name`` keeps working for every name of that module."""
+
+    def __init__(self):
+        self.packages: set = set()
+        self._specs: dict = {}
+
+    def find_spec(self, fullname, path=None, target=None):
+        if fullname.rpartition(".")[0] not in self.packages or moved_module(fullname) is None:
+            return None
+        from importlib.util import spec_from_loader
+
+        return spec_from_loader(fullname, self)
+
+    def create_module(self, spec):
+        module = importlib.import_module(moved_module(spec.name))
+        self._specs[spec.name] = module.__spec__  # the import system sets __spec__ to the alias's: put it back
+        return module
+
+    def exec_module(self, module):
+        module.__spec__ = self._specs.pop(module.__spec__.name)
+
+
+_MOVED_MODULES = _MovedModules()
+
+
+def alias_moved(package: str) -> None:
+    """Make the old submodule paths of shared ``package`` that kits moved whole (``SystemKit.moved["package.old"] =
+    "the.kit.module"``) import as the kit's module (a finder after the usual ones: a file of the package wins)."""
+    import sys
+
+    _MOVED_MODULES.packages.add(package)
+    if _MOVED_MODULES not in sys.meta_path:
+        sys.meta_path.append(_MOVED_MODULES)
 
 
 def of_fmu(model: str) -> SystemKit | None:

@@ -5,13 +5,13 @@ import math
 import numpy as np
 import pytest
 
-from geosmc.baselines import (KanayamaGains, KanayamaTracking, MRPFeedback, MRPFeedbackGains, QuaternionSMCGains,
-                              QuaternionSlidingMode, SamsonGains, SamsonTracking, mrp_from_quaternion,
-                              mrp_shadow_switch, mrp_to_rotation)
-from geosmc.baselines.kanayama import kanayama_command
-from geosmc.baselines.samson import samson_command
 from geosmc.control import Reference
 from geosmc.lie import SE2, SO3
+from geosmc.systems.spacecraft.mrp_feedback import (MRPFeedback, MRPFeedbackGains, mrp_from_quaternion,
+                                                    mrp_shadow_switch, mrp_to_rotation)
+from geosmc.systems.spacecraft.quaternion_smc import QuaternionSlidingMode, QuaternionSMCGains
+from geosmc.systems.unicycle.kanayama import KanayamaGains, KanayamaTracking, kanayama_command
+from geosmc.systems.unicycle.samson import SamsonGains, SamsonTracking, samson_command
 from geosmc.references import Lemniscate
 from geosmc.systems import Spacecraft, Unicycle
 from plantflow import flow_held

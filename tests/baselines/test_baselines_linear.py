@@ -2,13 +2,16 @@
 import numpy as np
 import pytest
 
-from geosmc.baselines import (KanayamaGains, KanayamaTracking, QuaternionSMCGains, QuaternionSlidingMode,
-                              SamsonGains, SamsonTracking, MRPFeedback)
-from geosmc.baselines import gains as rule
 from geosmc.baselines.linear import jacobian
 from geosmc.control import SlidingModeGains, SlidingModeTracking
 from geosmc.kinematic import SE2LogController, SO3LogController
 from geosmc.systems import Spacecraft, Unicycle
+from geosmc.systems.spacecraft import gain_rule as sc_rule
+from geosmc.systems.spacecraft.mrp_feedback import MRPFeedback
+from geosmc.systems.spacecraft.quaternion_smc import QuaternionSlidingMode, QuaternionSMCGains
+from geosmc.systems.unicycle import gain_rule as uni_rule
+from geosmc.systems.unicycle.kanayama import KanayamaGains, KanayamaTracking
+from geosmc.systems.unicycle.samson import SamsonGains, SamsonTracking
 
 
 def _same(poles, expected, tol):
@@ -21,7 +24,7 @@ def test_mrp_poles_from_the_rule():
     """K = 4αβJ_max, P = αJ + βJ_max I ⇒ (s + α)(J s + βJ_max): for J = diag(900, 800, 600), α = 0.01, β = 0.02
     the poles are −0.01 (×3), −0.02, −0.0225, −0.03."""
     sc = Spacecraft()
-    law = MRPFeedback(sc, rule.mrp_gains(sc.J, 0.01, 0.02))
+    law = MRPFeedback(sc, sc_rule.mrp_gains(sc.J, 0.01, 0.02))
     _same(jacobian(law)["poles"], [-0.01] * 3 + [-0.02, -0.0225, -0.03], 1e-9)
 
 
@@ -61,8 +64,8 @@ def test_samson_poles_without_coupling():
 
 def test_unicycle_rule_puts_the_slowest_kinematic_pole_at_alpha():
     nu = 0.1
-    for law in (KanayamaTracking(Unicycle(), rule.kanayama_gains(1.5, 2.2, nu, c_V=0.0)),
-                SamsonTracking(Unicycle(), rule.samson_gains(1.5, 2.2, nu, c_V=0.0))):
+    for law in (KanayamaTracking(Unicycle(), uni_rule.kanayama_gains(1.5, 2.2, nu, c_V=0.0)),
+                SamsonTracking(Unicycle(), uni_rule.samson_gains(1.5, 2.2, nu, c_V=0.0))):
         assert jacobian(law, nu=nu)["rate"] == pytest.approx(1.5, rel=2e-3)
 
 

@@ -240,8 +240,9 @@ def test_one_line_registers_a_controller(monkeypatch):
     """An entry in geosmc.baselines.CONTROLLERS is all compare needs (Python backend): here MRP PD tuned at half
     the kinematic rate, whose linearization's slowest pole is then −α/2 (the rule's MRP PD factors as
     (s + α)(Js + βλ_max(J)), geosmc.baselines.gains)."""
-    from geosmc.baselines import CONTROLLERS, MRPFeedback
-    from geosmc.baselines.gains import mrp_gains
+    from geosmc.baselines import CONTROLLERS
+    from geosmc.systems.spacecraft.gain_rule import mrp_gains
+    from geosmc.systems.spacecraft.mrp_feedback import MRPFeedback
 
     before = list(CONTROLLERS["spacecraft"])
     monkeypatch.setitem(CONTROLLERS["spacecraft"], "mrp_pd_half",

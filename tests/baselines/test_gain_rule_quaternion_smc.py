@@ -1,10 +1,10 @@
-"""compare's rate rule for the quaternion SMC (geosmc.baselines.gains): k = 2α, so that on the sliding surface
+"""compare's rate rule for the quaternion SMC (geosmc.systems.spacecraft.gain_rule): k = 2α, so that on the sliding surface
 s = δω + k sign(δq₀) δq₁:₃ = 0 the attitude error decays at the design rate α; G/ε = β inside the boundary layer;
 G = τ_max / (2 λ_max(J)) with a torque limit, ε = 0.01 rad/s without one (issue 20: k = 2α was untested)."""
 import numpy as np
 import pytest
 
-from geosmc.baselines.gains import quaternion_smc_gains
+from geosmc.systems.spacecraft.gain_rule import quaternion_smc_gains
 
 J = np.diag([900.0, 800.0, 600.0])
 

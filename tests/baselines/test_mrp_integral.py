@@ -16,10 +16,7 @@ import os
 import numpy as np
 import pytest
 
-from geosmc.baselines import MRPFeedback, MRPFeedbackGains
-from geosmc.baselines import gains as rule
 from geosmc.baselines.linear import jacobian
-from geosmc.baselines.mrp_feedback import integral_update, mrp_from_quaternion
 from geosmc.compare.run import StepLog
 from geosmc.control import Reference
 from geosmc.lie import SO3
@@ -27,6 +24,8 @@ from geosmc.references import ConstantAttitude
 from geosmc.simulate.simulator import InitialState, simulate
 from geosmc.systems import Spacecraft
 from geosmc.systems.spacecraft import SpacecraftEnvironment
+from geosmc.systems.spacecraft import gain_rule as rule
+from geosmc.systems.spacecraft.mrp_feedback import MRPFeedback, MRPFeedbackGains, integral_update, mrp_from_quaternion
 from plantflow import flow_held
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))

@@ -5,7 +5,7 @@ import importlib
 import pytest
 
 MODULES = ["geosmc", "geosmc.spec.load", "geosmc.simulate.simulator", "geosmc.control.sliding_mode",
-           "geosmc.kinematic.checker", "geosmc.baselines.mrp_feedback", "geosmc.compare.metrics", "geosmc.systems.kit"]
+           "geosmc.kinematic.checker", "geosmc.systems.spacecraft.mrp_feedback", "geosmc.compare.metrics", "geosmc.systems.kit"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -17,7 +17,12 @@ class SpacecraftKit(FolderCampaign, ModuleSchemaKit):
              "geosmc.scenarios.twins": "geosmc.systems.spacecraft.twin",
              "geosmc.scenarios": "geosmc.systems.spacecraft.scenario",
              "geosmc.scenarios.spacecraft": "geosmc.systems.spacecraft.scenario",
-             "geosmc.spec.spacecraft": "geosmc.systems.spacecraft.schema"}
+             "geosmc.spec.spacecraft": "geosmc.systems.spacecraft.schema",
+             # the baseline laws and their gain rule, once in geosmc.baselines (the old submodule paths are aliases)
+             "geosmc.baselines": ("geosmc.systems.spacecraft.mrp_feedback", "geosmc.systems.spacecraft.quaternion_smc"),
+             "geosmc.baselines.mrp_feedback": "geosmc.systems.spacecraft.mrp_feedback",
+             "geosmc.baselines.quaternion_smc": "geosmc.systems.spacecraft.quaternion_smc",
+             "geosmc.baselines.gains": "geosmc.systems.spacecraft.gain_rule"}
     result_series = ("pose_error_fro", "xi_e_norm", "varsigma_norm", "tau_norm", "V_G", "W", "tau", "xi_e", "R",
                      "Omega", "phi", "phi_dot", "p", "h_inertial", "pose_error_fro_measured", "xi_e_norm_measured")
     result_series_only = {
@@ -62,8 +67,9 @@ class SpacecraftKit(FolderCampaign, ModuleSchemaKit):
         return self._schema().controller_model(spec)
 
     def _make_baselines(self):
-        from ...baselines import MRPFeedback, QuaternionSlidingMode
-        from ...baselines import gains as _rule
+        from . import gain_rule as _rule
+        from .mrp_feedback import MRPFeedback
+        from .quaternion_smc import QuaternionSlidingMode
 
         return {
             "geometric_smc": None,
@@ -95,12 +101,18 @@ class SpacecraftKit(FolderCampaign, ModuleSchemaKit):
         return SlidingModeTracking(model, SO3LogController(), SlidingModeGains(gains["lambda"], gains["k_s"], tau_max))
 
     def compare_law(self, model, geometric, tau_max, scenario):
-        """The rule's α, β from the geometric law's local rates (geosmc.baselines.gains.spacecraft_budget)."""
-        from ...baselines import gains as rule
+        """The rule's α, β from the geometric law's local rates (``gain_rule.spacecraft_budget``)."""
+        from . import gain_rule as rule
 
         geo = self.build_law(model, geometric, tau_max)
         alpha, beta = rule.spacecraft_budget(geo)
         return geo, alpha, beta, {"geometric": dict(geometric)}
+
+    @property
+    def matching_rule(self):
+        from .gain_rule import RULE
+
+        return RULE
 
     def simulate_continuous(self, spec):
         from ..kit import KitError
@@ -150,8 +162,9 @@ class SpacecraftKit(FolderCampaign, ModuleSchemaKit):
         """(controller FMU, parameters) implementing ``law`` with the same gains."""
         import numpy as np
 
-        from ...baselines import MRPFeedback, QuaternionSlidingMode
         from ...control import IntegralSlidingModeTracking, SlidingModeTracking
+        from .mrp_feedback import MRPFeedback
+        from .quaternion_smc import QuaternionSlidingMode
 
         if isinstance(law, IntegralSlidingModeTracking):
             return self._schema().integral_fmu_parameters(law)

@@ -64,9 +64,9 @@ _RATES = {"lambda": (positive(), _SLEW["controller"]["lambda"]),
 # lambda, k_s)
 INTEGRAL_KEYS = {"k_i": (positive(), None),  # 1/s; None = k_s/4 (geosmc.control.integral_sliding_mode.default_k_i)
                  "integral_limit": (nonnegative(), 0.1)}  # rad (the largest static offset the integral absorbs)
-# the baselines (geosmc.baselines; Schaub & Junkins ch. 8 MRP feedback, Eq. 8.104 integral measure; Crassidis &
-# Markley 1996: s = δω + k δq, ṡ = −G sat(s/ε)): K (N m, > 0), P (3×3 N m s, SPD), K_I (3×3 1/s, symmetric PSD),
-# integral_limit (N m s, ≥ 0, 0 = no limit); k (1/s), G (rad/s²), epsilon (rad/s), all > 0
+# the baselines (``mrp_feedback``, ``quaternion_smc`` of this folder; Schaub & Junkins ch. 8 MRP feedback, Eq. 8.104
+# integral measure; Crassidis & Markley 1996: s = δω + k δq, ṡ = −G sat(s/ε)): K (N m, > 0), P (3×3 N m s, SPD), K_I
+# (3×3 1/s, symmetric PSD), integral_limit (N m s, ≥ 0, 0 = no limit); k (1/s), G (rad/s²), epsilon (rad/s), all > 0
 _MRP = {"K": (positive(), None), "P": (spd3(), None)}
 BASELINES = {
     "mrp_pd": _baselines.BaselineKind("SpacecraftMRPFeedback", dict(_MRP)),

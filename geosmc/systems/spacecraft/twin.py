@@ -36,7 +36,7 @@ def spacecraft_python(mode: str | None = None, t_end: float = 20.0, h: float = 1
     progress : bool
         Show a progress bar.
     law : optional
-        Any spacecraft law (a baseline of geosmc.baselines) in place of the sliding-mode law (lambda_, k_s,
+        Any spacecraft law (a baseline of this kit: ``mrp_feedback``, ``quaternion_smc``) in place of the sliding-mode law (lambda_, k_s,
         J_model are then ignored: its model is ``law.system``).
 
     Returns

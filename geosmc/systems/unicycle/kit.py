@@ -18,7 +18,12 @@ class UnicycleKit(FolderCampaign, ModuleSchemaKit):
              "geosmc.scenarios": "geosmc.systems.unicycle.scenario",
              "geosmc.scenarios.unicycle": "geosmc.systems.unicycle.scenario",
              "geosmc.spec.defaults": "geosmc.systems.unicycle.defaults",
-             "geosmc.spec.unicycle": "geosmc.systems.unicycle.schema"}
+             "geosmc.spec.unicycle": "geosmc.systems.unicycle.schema",
+             # the baseline laws and their gain rule, once in geosmc.baselines (the old submodule paths are aliases)
+             "geosmc.baselines": ("geosmc.systems.unicycle.kanayama", "geosmc.systems.unicycle.samson"),
+             "geosmc.baselines.kanayama": "geosmc.systems.unicycle.kanayama",
+             "geosmc.baselines.samson": "geosmc.systems.unicycle.samson",
+             "geosmc.baselines.gains": "geosmc.systems.unicycle.gain_rule"}
     result_series = ("pose_error_fro", "xi_e_norm", "varsigma_norm", "tau_norm", "V_G", "W", "tau", "x", "y", "theta",
                      "sigma", "sigma_dot", "nu", "omega", "pose_error_fro_measured", "x_meas", "y_meas", "theta_meas")
     result_series_only = {
@@ -51,8 +56,9 @@ class UnicycleKit(FolderCampaign, ModuleSchemaKit):
         return Built(plant=plant, law=law, reference=S.reference(spec), initial=S.initial_state(spec))
 
     def _make_baselines(self):
-        from ...baselines import KanayamaTracking, SamsonTracking
-        from ...baselines import gains as _rule
+        from . import gain_rule as _rule
+        from .kanayama import KanayamaTracking
+        from .samson import SamsonTracking
 
         return {
             "geometric_smc": None,
@@ -78,15 +84,21 @@ class UnicycleKit(FolderCampaign, ModuleSchemaKit):
 
     def compare_law(self, model, geometric, tau_max, scenario):
         """α, β = λ, k_s; the baselines' ctx: the reference's RMS speed over the run and the law's k₁."""
-        from ...baselines import gains as rule
+        from . import gain_rule as rule
 
         geo = self.build_law(model, geometric, tau_max)
         ctx = {"nu_bar": rule.reference_rms_speed(scenario.reference, scenario.t_end), "k_1": geometric["k_1"]}
         return geo, geometric["lambda"], geometric["k_s"], ctx
 
+    @property
+    def matching_rule(self):
+        from .gain_rule import RULE
+
+        return RULE
+
     def linearization_speed(self, scenario):
         """The reference's RMS speed over the run (m/s): the baselines are linearized along a line at it."""
-        from ...baselines.gains import reference_rms_speed
+        from .gain_rule import reference_rms_speed
 
         return reference_rms_speed(scenario.reference, scenario.t_end)
 
@@ -123,8 +135,9 @@ class UnicycleKit(FolderCampaign, ModuleSchemaKit):
     # -- compare's FMU backend (geosmc.compare.fmu_backend) -------------------------------------------------------
     def controller_fmu_of(self, law):
         """(controller FMU, parameters) implementing ``law`` with the same gains."""
-        from ...baselines import KanayamaTracking, SamsonTracking
         from ...control import SlidingModeTracking
+        from .kanayama import KanayamaTracking
+        from .samson import SamsonTracking
 
         base = law.system.params()
         if isinstance(law, SlidingModeTracking):

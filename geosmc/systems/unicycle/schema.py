@@ -61,9 +61,10 @@ def _smooth_defaults() -> dict:
 
 
 _SMOOTH = _smooth_defaults()
-# the baselines (geosmc.baselines; Kanayama et al. 1990: v = v_r cos θ_e + K_x x_e, ω = ω_r + v_r(K_y y_e +
-# K_θ sin θ_e); De Luca, Oriolo & Samson 1998 §4: ζ, b): K_x (1/s), K_y (1/m²), K_theta (1/m), zeta, b (1/m²), all
-# > 0, c_V (N/m, ≥ 0); their inner-loop rate is the spec's k_s (the FMUs' parameter k_s, the gains' k_s_inner)
+# the baselines (``kanayama``, ``samson`` of this folder; Kanayama et al. 1990: v = v_r cos θ_e + K_x x_e, ω = ω_r +
+# v_r(K_y y_e + K_θ sin θ_e); De Luca, Oriolo & Samson 1998 §4: ζ, b): K_x (1/s), K_y (1/m²), K_theta (1/m), zeta, b
+# (1/m²), all > 0, c_V (N/m, ≥ 0); their inner-loop rate is the spec's k_s (the FMUs' parameter k_s, the gains'
+# k_s_inner)
 BASELINES = {
     "kanayama": _baselines.BaselineKind("UnicycleKanayama", {
         "K_x": (positive(), None), "K_y": (positive(), None), "K_theta": (positive(), None),

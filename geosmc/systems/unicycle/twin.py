@@ -38,7 +38,7 @@ def unicycle_python(t_end: float = 20.0, h: float = 1e-3, gains=None, *, problem
     progress : bool
         Show a progress bar.
     law : optional
-        Any unicycle law (a baseline of geosmc.baselines) run in place of the sliding-mode law (controller,
+        Any unicycle law (a baseline of this kit: ``kanayama``, ``samson``) run in place of the sliding-mode law (controller,
         gains and params are then ignored: the law brings its own model).
 
     Returns

@@ -18,9 +18,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..lie import SO3
-from ..validation import nonnegative, positive
-from ._common import MatchedRates, SpacecraftBaseline, check_inputs, clip, make_diag, spacecraft_rates
+from ...lie import SO3
+from ...validation import nonnegative, positive
+from ...baselines import MatchedRates
+from ...baselines._common import check_inputs, clip, make_diag
+from .baseline import SpacecraftBaseline, spacecraft_rates
+
+# the names geosmc.baselines exported before the move (SystemKit.moved); the module's other functions by path
+__all__ = ["QuaternionSlidingMode", "QuaternionSMCGains"]
 
 
 @dataclass(frozen=True)
@@ -38,7 +43,7 @@ class QuaternionSMCGains(MatchedRates):
     tau_max : float, optional
         Torque limit, N m (0 = off).
     rates : tuple of 2 float, optional
-        (α, β), 1/s: the local decay rates the gain-matching rule placed (geosmc.baselines.gains); NaN when the gains
+        (α, β), 1/s: the local decay rates the gain-matching rule placed (``gain_rule``); NaN when the gains
         were given.
 
     Raises

@@ -1,5 +1,5 @@
 """Kanayama, Kimura, Miyazaki & Noguchi (1990), "A stable tracking control method for an autonomous mobile robot"
-(ICRA 1990), with a torque-level backstepping inner loop (geosmc.baselines._common.unicycle_inner_loop).
+(ICRA 1990), with a torque-level backstepping inner loop (``backstepping.unicycle_inner_loop``).
 
 Kinematic law on the error posture (x_e, y_e, θ_e) = pose of g⁻¹g_d (the reference seen from the robot):
     v_c = v_r cos θ_e + K_x x_e,    ω_c = ω_r + v_r (K_y y_e + K_θ sin θ_e)
@@ -13,8 +13,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..validation import nonnegative, positive
-from ._common import MatchedRates, UnicycleBackstepping
+from ...validation import nonnegative, positive
+from ...baselines import MatchedRates
+from .backstepping import UnicycleBackstepping
+
+# the names geosmc.baselines exported before the move (SystemKit.moved); the module's other functions by path
+__all__ = ["KanayamaTracking", "KanayamaGains"]
 
 
 @dataclass(frozen=True)
@@ -36,7 +40,7 @@ class KanayamaGains(MatchedRates):
     tau_max : float, optional
         Wheel torque limit, N m (0 = off).
     rates : tuple of 2 float, optional
-        (α, β), 1/s: the local decay rates the gain-matching rule placed (geosmc.baselines.gains); NaN when the gains
+        (α, β), 1/s: the local decay rates the gain-matching rule placed (``gain_rule``); NaN when the gains
         were given.
 
     Raises

@@ -17,8 +17,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..validation import nonnegative, positive
-from ._common import MatchedRates, UnicycleBackstepping
+from ...validation import nonnegative, positive
+from ...baselines import MatchedRates
+from .backstepping import UnicycleBackstepping
+
+# the names geosmc.baselines exported before the move (SystemKit.moved); the module's other functions by path
+__all__ = ["SamsonTracking", "SamsonGains"]
 
 
 @dataclass(frozen=True)
@@ -38,7 +42,7 @@ class SamsonGains(MatchedRates):
     tau_max : float, optional
         Wheel torque limit, N m (0 = off).
     rates : tuple of 2 float, optional
-        (α, β), 1/s: the local decay rates the gain-matching rule placed (geosmc.baselines.gains); NaN when the gains
+        (α, β), 1/s: the local decay rates the gain-matching rule placed (``gain_rule``); NaN when the gains
         were given.
 
     Raises

@@ -30,9 +30,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..lie import SO3
-from ..validation import finite_array, nonnegative, positive
-from ._common import MatchedRates, SpacecraftBaseline, check_inputs, clip, make_diag, spacecraft_rates
+from ...lie import SO3
+from ...validation import finite_array, nonnegative, positive
+from ...baselines import MatchedRates
+from ...baselines._common import check_inputs, clip, make_diag
+from .baseline import SpacecraftBaseline, spacecraft_rates
+
+# the names geosmc.baselines exported before the move (SystemKit.moved); the module's other functions by path
+__all__ = ["MRPFeedback", "MRPFeedbackGains", "mrp_from_quaternion", "mrp_shadow_switch", "mrp_to_rotation"]
 
 
 def mrp_from_quaternion(q) -> np.ndarray:
@@ -110,7 +115,7 @@ class MRPFeedbackGains(MatchedRates):
     tau_max : float, optional
         Torque limit, N m (0 = no saturation).
     rates : tuple of 2 float, optional
-        (α, β), 1/s: the local decay rates the gain-matching rule placed (geosmc.baselines.gains); NaN when the gains
+        (α, β), 1/s: the local decay rates the gain-matching rule placed (``gain_rule``); NaN when the gains
         were given.
         Stored as ``lambda_`` / ``k_s`` for the simulator's records.
     integral_limit : float, optional
@@ -131,7 +136,7 @@ class MRPFeedbackGains(MatchedRates):
 
     def __post_init__(self):
         self._check(positive, "K")
-        from ..validation import spd_matrix
+        from ...validation import spd_matrix
 
         object.__setattr__(self, "P", spd_matrix("P", np.atleast_2d(self.P) if np.ndim(self.P) == 2
                                                   else np.diag(np.broadcast_to(np.asarray(self.P, float), 3)), 3))
