@@ -305,6 +305,13 @@ class SystemKit:
         (compare.html prints it after geosmc.baselines.gains.RULE); none by default."""
         return ""
 
+    def linear_field(self, law, nu: float):
+        """(f(t, x, u), number of states, number of inputs) of ``law``'s closed loop in this kit's linearization
+        chart (geosmc.baselines.linear, compare's "lin. rate": coordinates shared by all of the system's
+        controllers, at the identity, ``nu`` the reference speed), or None when ``law``'s system is not one this
+        chart takes (the default: geosmc.baselines.linear then uses the generic chart)."""
+        return None
+
     def linearization_speed(self, scenario) -> float:
         """The reference speed (m/s) compare linearizes the controllers along (0: with the reference at rest)."""
         return 0.0

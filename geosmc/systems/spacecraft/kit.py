@@ -114,6 +114,16 @@ class SpacecraftKit(FolderCampaign, ModuleSchemaKit):
 
         return RULE
 
+    def linear_field(self, law, nu):
+        """Every law on SO(3) (the spacecraft's chart: ``linear``)."""
+        from ...lie import SO3
+
+        if law.system.group is not SO3:
+            return None
+        from .linear import field
+
+        return field(law)
+
     def simulate_continuous(self, spec):
         from ..kit import KitError
         from .scenario import continuous

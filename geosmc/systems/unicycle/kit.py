@@ -96,6 +96,14 @@ class UnicycleKit(FolderCampaign, ModuleSchemaKit):
 
         return RULE
 
+    def linear_field(self, law, nu):
+        """Every nonholonomic law (the unicycle's chart: ``linear``, along a straight line at speed ``nu``)."""
+        if not law.system.constrained:
+            return None
+        from .linear import field
+
+        return field(law, nu)
+
     def linearization_speed(self, scenario):
         """The reference's RMS speed over the run (m/s): the baselines are linearized along a line at it."""
         from .gain_rule import reference_rms_speed
