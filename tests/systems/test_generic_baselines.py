@@ -1,0 +1,107 @@
+"""A system is one folder: the baseline laws live in their kits' folders (geosmc/systems/<name>/), and
+geosmc.baselines — the generic bases, the gain-matching rule, the linearization — names no system; the old import
+paths of the moved laws keep working through the registry (SystemKit.moved, geosmc.systems.kit.alias_moved)."""
+import ast
+import importlib
+import subprocess
+import sys
+from pathlib import Path
+
+import geosmc
+import geosmc.baselines
+from geosmc.systems import kit
+
+GENERIC = Path(geosmc.__file__).parent / "baselines"
+
+
+def _kit_folder(k) -> Path:
+    return Path(sys.modules[type(k).__module__].__file__).parent
+
+
+def _baseline_classes(folder: Path) -> set:
+    """The names of the classes in ``folder`` deriving (by name, transitively) from BaselineLaw or MatchedRates."""
+    classes = [node for f in sorted(folder.glob("*.py")) for node in ast.walk(ast.parse(f.read_text()))
+               if isinstance(node, ast.ClassDef)]
+    found, grew = {"BaselineLaw", "MatchedRates"}, True
+    while grew:
+        grew = False
+        for c in classes:
+            bases = {b.id if isinstance(b, ast.Name) else getattr(b, "attr", "") for b in c.bases}
+            if c.name not in found and bases & found:
+                found.add(c.name)
+                grew = True
+    return found - {"BaselineLaw", "MatchedRates"}
+
+
+def test_the_generic_package_names_no_system():
+    sources = {f.name: f.read_text() for f in sorted(GENERIC.glob("*.py"))}
+    assert set(sources) == {"__init__.py", "_common.py", "gains.py", "linear.py"}
+    moved = set(kit.moved_names("geosmc.baselines")) | set(kit.moved_names("geosmc.baselines.gains"))
+    for k in kit.kits():
+        specific = _baseline_classes(_kit_folder(k)) | {b.fmu for b in k.baseline_kinds.values()}
+        for name, src in sources.items():
+            assert k.name not in src.lower(), (name, k.name)
+            for n in specific | moved:
+                assert n not in src, (name, k.name, n)
+
+
+def test_every_kits_baseline_laws_live_in_its_folder():
+    assert not _baseline_classes(GENERIC)  # no law of a system derives from the bases in the generic package
+    for k in kit.kits():
+        folder = _kit_folder(k)
+        for old, targets in k.moved.items():
+            if old == "geosmc.baselines" or old.startswith("geosmc.baselines."):
+                for target in (targets,) if isinstance(targets, str) else targets:
+                    path = Path(importlib.import_module(target).__file__)
+                    assert path.parent == folder, (k.name, old, target)
+        assert _baseline_classes(folder) or not k.baseline_kinds, k.name
+
+
+def test_the_old_import_paths_are_the_kits_objects():
+    from geosmc.baselines import gains
+    from geosmc.systems.spacecraft import gain_rule as sc_rule, mrp_feedback, quaternion_smc
+    from geosmc.systems.unicycle import gain_rule as uni_rule, kanayama, samson
+
+    old_all = {"MRPFeedback", "MRPFeedbackGains", "QuaternionSlidingMode", "QuaternionSMCGains", "KanayamaTracking",
+               "KanayamaGains", "SamsonTracking", "SamsonGains", "mrp_from_quaternion", "mrp_shadow_switch",
+               "mrp_to_rotation", "CONTROLLERS", "SPACECRAFT_CONTROLLERS", "UNICYCLE_CONTROLLERS", "BaselineLaw",
+               "MatchedRates"}
+    assert old_all <= set(geosmc.baselines.__all__) and old_all <= set(dir(geosmc.baselines))
+    ns: dict = {}
+    exec("from geosmc.baselines import *", ns)
+    assert old_all <= set(ns)
+    for mod in (mrp_feedback, quaternion_smc, kanayama, samson):
+        for n in mod.__all__:
+            assert getattr(geosmc.baselines, n) is getattr(mod, n)
+        old = importlib.import_module("geosmc.baselines." + mod.__name__.rsplit(".", 1)[1])
+        assert old is mod and mod.__spec__.name == mod.__name__  # the same module, its own name and spec
+    from geosmc.baselines.kanayama import kanayama_command  # a name outside __all__: the module itself
+    from geosmc.baselines.mrp_feedback import integral_update
+
+    assert kanayama_command is kanayama.kanayama_command and integral_update is mrp_feedback.integral_update
+    for mod in (sc_rule, uni_rule):
+        for n in mod.__all__:
+            assert getattr(gains, n) is getattr(mod, n)
+    assert geosmc.baselines.SPACECRAFT_CONTROLLERS == tuple(kit.get("spacecraft").baselines)
+    assert geosmc.baselines.UNICYCLE_CONTROLLERS == ("geometric_smc", "kanayama", "samson")
+    assert geosmc.baselines.CONTROLLERS["unicycle"] is kit.get("unicycle").baselines
+
+
+def test_unknown_names_are_still_errors():
+    import pytest
+
+    with pytest.raises(AttributeError):
+        geosmc.baselines.NoSuchLaw  # noqa: B018
+    with pytest.raises(AttributeError):
+        geosmc.baselines.NOSUCHKIND_CONTROLLERS  # noqa: B018
+    with pytest.raises(AttributeError):
+        geosmc.baselines.gains.no_such_rule  # noqa: B018
+    with pytest.raises(ImportError):
+        importlib.import_module("geosmc.baselines.no_such_module")
+
+
+def test_the_generic_package_imports_no_kits_law():
+    code = ("import sys, geosmc.baselines, geosmc.baselines.gains, geosmc.baselines.linear; "
+            "print(sorted(m for m in sys.modules if m.startswith('geosmc.systems.')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert eval(out) == ["geosmc.systems.kit"], out
