@@ -24,6 +24,7 @@ True
 from __future__ import annotations
 
 import importlib
+import importlib.abc  # (already imported by importlib.metadata)
 from typing import Any
 from dataclasses import dataclass, field
 from importlib import metadata
@@ -593,7 +594,7 @@ def moved_module(fullname: str) -> str | None:
     return None
 
 
-class _MovedModules:
+class _MovedModules(importlib.abc.MetaPathFinder, importlib.abc.Loader):
     """The import-system finder and loader of :func:`alias_moved`: ``import package.old`` where ``package.old`` has no
     file of its own and a kit moved it whole (``moved_module``) gives the kit's module itself (the same object, with
     its own name and spec), so that ``from package.old import name`` keeps working for every name of that module."""
@@ -610,7 +611,9 @@ class _MovedModules:
         return spec_from_loader(fullname, self)
 
     def create_module(self, spec):
-        module = importlib.import_module(moved_module(spec.name))
+        target = moved_module(spec.name)
+        assert target is not None  # find_spec answered only for a moved module
+        module = importlib.import_module(target)
         self._specs[spec.name] = module.__spec__  # the import system sets __spec__ to the alias's: put it back
         return module
 
