@@ -24,6 +24,7 @@ True
 from __future__ import annotations
 
 import importlib
+import importlib.abc  # (already imported by importlib.metadata)
 from typing import Any
 from dataclasses import dataclass, field
 from importlib import metadata
@@ -307,6 +308,19 @@ class SystemKit:
         """The geometric law of controller gains ``gains`` on ``model`` (kits override; default: ``build``)."""
         raise KitError(f"system {self.name!r}: build_law")
 
+    @property
+    def matching_rule(self) -> str:
+        """The kit's part of compare's gain-matching rule: how its baselines' gains follow from the budget (α, β)
+        (compare.html prints it after geosmc.baselines.gains.RULE); none by default."""
+        return ""
+
+    def linear_field(self, law, nu: float):
+        """(f(t, x, u), number of states, number of inputs) of ``law``'s closed loop in this kit's linearization
+        chart (geosmc.baselines.linear, compare's "lin. rate": coordinates shared by all of the system's
+        controllers, at the identity, ``nu`` the reference speed), or None when ``law``'s system is not one this
+        chart takes (the default: geosmc.baselines.linear then uses the generic chart)."""
+        return None
+
     def linearization_speed(self, scenario) -> float:
         """The reference speed (m/s) compare linearizes the controllers along (0: with the reference at rest)."""
         return 0.0
@@ -576,6 +590,56 @@ def moved_names(module: str) -> list:
             mod = importlib.import_module(target)
             out += [n for n in getattr(mod, "__all__", dir(mod)) if not n.startswith("_")]
     return sorted(set(out))
+
+
+def moved_module(fullname: str) -> str | None:
+    """The kit module a whole shared module ``fullname`` moved to (a kit's ``moved[fullname]`` naming one module),
+    or None."""
+    for k in kits():
+        target = k.moved.get(fullname)
+        if isinstance(target, str):
+            return target
+    return None
+
+
+class _MovedModules(importlib.abc.MetaPathFinder, importlib.abc.Loader):
+    """The import-system finder and loader of :func:`alias_moved`: ``import package.old`` where ``package.old`` has no
+    file of its own and a kit moved it whole (``moved_module``) gives the kit's module itself (the same object, with
+    its own name and spec), so that ``from package.old import name`` keeps working for every name of that module."""
+
+    def __init__(self):
+        self.packages: set = set()
+        self._specs: dict = {}
+
+    def find_spec(self, fullname, path=None, target=None):
+        if fullname.rpartition(".")[0] not in self.packages or moved_module(fullname) is None:
+            return None
+        from importlib.util import spec_from_loader
+
+        return spec_from_loader(fullname, self)
+
+    def create_module(self, spec):
+        target = moved_module(spec.name)
+        assert target is not None  # find_spec answered only for a moved module
+        module = importlib.import_module(target)
+        self._specs[spec.name] = module.__spec__  # the import system sets __spec__ to the alias's: put it back
+        return module
+
+    def exec_module(self, module):
+        module.__spec__ = self._specs.pop(module.__spec__.name)
+
+
+_MOVED_MODULES = _MovedModules()
+
+
+def alias_moved(package: str) -> None:
+    """Make the old submodule paths of shared ``package`` that kits moved whole (``SystemKit.moved["package.old"] =
+    "the.kit.module"``) import as the kit's module (a finder after the usual ones: a file of the package wins)."""
+    import sys
+
+    _MOVED_MODULES.packages.add(package)
+    if _MOVED_MODULES not in sys.meta_path:
+        sys.meta_path.append(_MOVED_MODULES)
 
 
 def of_fmu(model: str) -> SystemKit | None:
