@@ -30,32 +30,37 @@ def generic_field(law):
     return (lambda t, x, u, params=None: rhs(x)[0]), n + m, m
 
 
-def kit_field(law, nu: float):
-    """(f, number of states, number of inputs) of the first kit whose chart takes ``law``'s system
-    (``SystemKit.linear_field``), or None."""
-    from ..systems import kit
+def kit_field(law, nu: float, kit=None):
+    """(f, number of states, number of inputs) of ``law``'s closed loop in the chart of ``kit`` (a SystemKit or its
+    name: the law's system's kit, ``SystemKit.linear_field``), or None when that kit has no chart of its own.
+    Without ``kit``: the first registered kit whose chart takes the law's system."""
+    from ..systems import kit as registry
 
-    for k in kit.kits():
+    if kit is not None:
+        k = registry.get(kit) if isinstance(kit, str) else kit
+        return k.linear_field(law, nu)
+    for k in registry.kits():
         field = k.linear_field(law, nu)
         if field is not None:
             return field
     return None
 
 
-def closed_loop(law, *, nu: float = 0.1) -> control.NonlinearIOSystem:
-    """The law's closed loop as a NonlinearIOSystem (inputs: a torque disturbance on the shape, outputs: the state)."""
-    field = kit_field(law, nu)
+def closed_loop(law, *, nu: float = 0.1, kit=None) -> control.NonlinearIOSystem:
+    """The law's closed loop as a NonlinearIOSystem (inputs: a torque disturbance on the shape, outputs: the state);
+    ``kit``: the law's system's kit (its chart, else the generic one; :func:`kit_field`)."""
+    field = kit_field(law, nu, kit)
     # no kit's chart: the generic one (z = log g, ṙ) at rest (geosmc.analysis.generic_linear)
     f, n, m = field if field is not None else generic_field(law)
     return control.nlsys(lambda t, x, u, params: f(t, x, u), lambda t, x, u, params: x, states=n, inputs=m,
                          outputs=n, name=getattr(law, "name", type(law).__name__))
 
 
-def jacobian(law, *, nu: float = 0.1, eps_list=(1e-4, 1e-6, 1e-8)) -> dict:
+def jacobian(law, *, nu: float = 0.1, eps_list=(1e-4, 1e-6, 1e-8), kit=None) -> dict:
     """control.linearize at the identity for several steps. Returns {"A", "poles" (sorted by real part, descending),
     "rate" (−max Re λ), "relative_spread", "smooth"}; poles and rate are NaN when the Jacobian depends on the step
-    (relative spread > 1e-3)."""
-    sys = closed_loop(law, nu=nu)
+    (relative spread > 1e-3). ``kit``: the law's system's kit, whose chart is used (:func:`kit_field`)."""
+    sys = closed_loop(law, nu=nu, kit=kit)
     mats = [np.asarray(control.linearize(sys, np.zeros(sys.nstates), np.zeros(sys.ninputs), eps=e).A)
             for e in eps_list]
     ref = mats[1]

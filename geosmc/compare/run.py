@@ -156,11 +156,12 @@ def run_one_fmu(sc: Scenario, law, t_end: float | None = None, fmu_dir=None) -> 
     return {"result": res, "metrics": m, "wall_time_s": f["wall_time_s"], "case": sc.case, "steps": steps}
 
 
-def linear_rates(law, nu: float = 0.0) -> dict:
-    """Poles of the law's closed loop linearized at the identity (unicycle: along a straight line at speed ν)."""
+def linear_rates(law, nu: float = 0.0, kit=None) -> dict:
+    """Poles of the law's closed loop linearized at the identity (unicycle: along a straight line at speed ν), in
+    the chart of ``kit`` (the scenario's system kit; geosmc.baselines.linear.kit_field)."""
     from ..baselines.linear import jacobian
 
-    j = jacobian(law, nu=nu)
+    j = jacobian(law, nu=nu, kit=kit)
     return {"poles": j["poles"], "rate": j["rate"], "smooth": j["smooth"], "nu": nu}
 
 
@@ -230,7 +231,7 @@ def compare(scenario, controllers=None, out_dir=None, *, t_end: float | None = N
     for c in cases:
         for n, law in laws[c.case].items():
             r = run_one(c, law) if backend == "python" else run_one_fmu(c, law, fmu_dir=fmu_dir)
-            lin = linear_rates(law, nu)
+            lin = linear_rates(law, nu, _kit(c.kind))
             r["linear"] = lin
             runs[c.case][n] = r
             row = {"controller": n, **r["metrics"], "slowest_linear_rate_per_s": lin["rate"],

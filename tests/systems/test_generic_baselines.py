@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import geosmc
+import pytest
 import geosmc.baselines
 from geosmc.systems import kit
 
@@ -105,3 +106,34 @@ def test_the_generic_package_imports_no_kits_law():
             "print(sorted(m for m in sys.modules if m.startswith('geosmc.systems.')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert eval(out) == ["geosmc.systems.kit"], out
+
+
+def test_the_linearization_chart_is_the_laws_own_kits(monkeypatch):
+    """compare linearizes a law in its scenario's kit's chart, never in another kit's that merely takes the same
+    group: a user's kit on SO(3) without wheels must not get the spacecraft's chart (which solves with the wheel
+    matrix A). With the kit named, only that kit's ``linear_field`` is asked; a kit without a chart gets the
+    generic one."""
+    from geosmc.baselines import linear
+    from geosmc.compare import build_scenario, make_controllers
+    from geosmc.spec import load_spec
+
+    asked = []
+    for k in kit.kits():
+        own = type(k).linear_field
+        monkeypatch.setattr(type(k), "linear_field",
+                            lambda self, law, nu, own=own: asked.append(self.name) or own(self, law, nu))
+    sc = build_scenario(load_spec("spacecraft_slew").data)
+    law = make_controllers(sc, ["mrp_pd"])["mrp_pd"]
+    asked.clear()
+    assert linear.kit_field(law, 0.0, kit="rotor") is None and asked == ["rotor"]  # no chart: the generic one
+    asked.clear()
+    f, n, m = linear.kit_field(law, 0.0, kit=kit.get("spacecraft"))
+    assert asked == ["spacecraft"] and (n, m) == (6, 3)
+    asked.clear()
+    from geosmc.compare.run import linear_rates
+
+    r = linear_rates(law, 0.0, kit.get("spacecraft"))
+    assert set(asked) == {"spacecraft"} and r["smooth"]
+    # the MRP PD factorization (docs/comparisons: (s + α)(Js + βλ_max(J))): −α three times, α = the rule's rate
+    alpha = law.gains.rates[0]
+    assert sorted(-p.real for p in r["poles"])[:3] == pytest.approx([alpha] * 3, rel=1e-6)

@@ -37,7 +37,7 @@ def spacecraft_budget(geometric_law) -> tuple[float, float]:
     """(α, β) from the geometric law's linearization at the identity."""
     from ...baselines.linear import jacobian
 
-    jac = jacobian(geometric_law)
+    jac = jacobian(geometric_law, kit="spacecraft")
     if not jac["smooth"]:
         raise ValueError("geometric spacecraft loop: no Jacobian at the identity")
     rates = -np.asarray(jac["poles"]).real

@@ -59,7 +59,11 @@ def integral_case(law, label: str, A_diag=None, M_diag=None, jacobian=None, stat
     from ...analysis.cases import verdict as rate_verdict
 
     if jacobian is None:
-        from ...baselines.linear import jacobian
+        from functools import partial
+
+        from ...baselines.linear import jacobian as _jacobian
+
+        jacobian = partial(_jacobian, kit="spacecraft")
 
     g = law.gains
     jac = jacobian(law)
