@@ -76,29 +76,25 @@ def plots(runs: dict, kind: str, robust_runs: dict | None = None, tau_max: float
     return _png(figure(runs, kind, robust_runs, tau_max))
 
 
-ROBUSTNESS_UNITS = {"tau_dist": "N m", "tau_dist_amp": "N m", "tau_dist_freq": "rad/s", "orbit_rate": "rad/s",
-                    "friction_coulomb": "N m", "friction_viscous": "N m s", "J_model": "kg m²",
-                    "tau_max": "N m per wheel", "sigma_R": "rad", "sigma_Omega": "rad/s", "sigma_p": "m",
-                    "sigma_theta": "rad"}
-
-
-def robustness_html(inputs: dict) -> str:
-    """The robust case's inputs as a list (or a sentence saying there is no robust case)."""
+def robustness_html(inputs: dict, kit=None) -> str:
+    """The robust case's inputs as a list (or a sentence saying there is no robust case); ``kit``: the scenario's
+    system kit, whose ``robustness_units`` and ``robustness_note`` label them."""
     if not inputs:
         return "<p>The spec sets no robustness input: nominal case only.</p>"
+    units = dict(getattr(kit, "robustness_units", {}))
+    note = getattr(kit, "robustness_note", "")
     items = []
     for k, v in inputs.items():
         if isinstance(v, dict):
             for kk, vv in v.items():
-                unit = ROBUSTNESS_UNITS.get(kk, "")
+                unit = units.get(kk, "")
                 items.append(f"<li><code>{html.escape(k)}.{html.escape(kk)}</code> = {html.escape(str(vv))} {unit}</li>")
         else:
-            items.append(f"<li><code>{html.escape(k)}</code> = {html.escape(str(v))} {ROBUSTNESS_UNITS.get(k, '')}</li>")
+            items.append(f"<li><code>{html.escape(k)}</code> = {html.escape(str(v))} {units.get(k, '')}</li>")
     return ("<p>Robust case (rows <code>case = robust</code>, dashed curves): every controller again with these "
-            "inputs on — what the plant feels and the controllers do not model; <code>J_model</code> is the "
-            "controllers' model of the hub inertia (they are tuned on it), <code>sensor</code> the sensor FMU's "
-            "noise (AttitudeSensor: on the measured R and Ω; PoseSensor: on x, y, θ), <code>tau_max</code> the "
-            "unicycle plant's wheel torque limit (the metrics use the true pose error and the applied torque):</p>"
+            "inputs on — what the plant feels and the controllers do not model"
+            + (f"; {html.escape(note)}" if note else "")
+            + " (the metrics use the true pose error and the applied torque):</p>"
             "<ul>" + "".join(items) + "</ul>")
 
 
@@ -132,7 +128,7 @@ td,th{{border:1px solid #999;padding:3px 6px;font-size:13px}}pre{{background:#f4
 <p>{"FMU co-simulation (geosmc.cosim)" if out.get("backend") == "fmu" else "Python sampled-data simulator"}:
 h = {sc.h:g} s, plant RK4 step {sc.h_int:g} s, t_end = {sc.t_end:g} s;
 actuator limits τ_max = {sc.tau_max:g} N m, wheel speed limit = {sc.phi_dot_max:g} rad/s (0 = off).</p>
-<h2>Cases</h2>{robustness_html(out.get("robustness", {}))}
+<h2>Cases</h2>{robustness_html(out.get("robustness", {}), _kit.get(sc.kind))}
 <h2>Metrics</h2><table><tr>{head}</tr>{body}</table>
 <pre>{html.escape(METRICS)}</pre>
 <h2>Overlaid time histories</h2><img src="data:image/png;base64,{plots(runs, sc.kind, out.get("robust_runs"),

@@ -278,6 +278,8 @@ class SystemKit:
         return maker
 
     robustness_off: dict = {}  # runner keyword (a robustness input) -> its value when off
+    robustness_units: dict = {}  # a robustness input's key (or its sub-key) -> its unit, for compare.html
+    robustness_note: str = ""  # compare.html's words on what the system's robustness inputs are (plain text)
 
     def robustness_kwargs(self, plant, model, h: float, **inputs) -> dict:
         """geosmc.simulate keyword arguments (disturbance, plant, measurement, actuator) of robustness inputs."""

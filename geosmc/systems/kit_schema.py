@@ -90,6 +90,14 @@ class ModuleSchemaKit(SystemKit):
     def robustness_off(self):  # type: ignore[override]  # the schema module's table, read on first use
         return dict(self._schema().ROBUSTNESS_INPUTS)
 
+    @property
+    def robustness_units(self):  # type: ignore[override]
+        return dict(getattr(self._schema(), "ROBUSTNESS_UNITS", {}))
+
+    @property
+    def robustness_note(self):  # type: ignore[override]
+        return getattr(self._schema(), "ROBUSTNESS_NOTE", "")
+
     def controller_info(self, spec):
         """What summary.json records of the controller: a baseline kind's law, gains and their source
         (geosmc.route.baselines.controller_info), else the kit's own kind with the spec's gains."""

@@ -137,3 +137,21 @@ def test_the_linearization_chart_is_the_laws_own_kits(monkeypatch):
     # the MRP PD factorization (docs/comparisons: (s + α)(Js + βλ_max(J))): −α three times, α = the rule's rate
     alpha = law.gains.rates[0]
     assert sorted(-p.real for p in r["poles"])[:3] == pytest.approx([alpha] * 3, rel=1e-6)
+
+
+def test_compare_html_takes_the_robustness_words_from_the_kit():
+    """compare.html labels the robust case's inputs with the scenario's kit's units and note; the generic module
+    names no system's sensor or input."""
+    from types import SimpleNamespace
+
+    from geosmc.compare import html as page
+
+    toy = SimpleNamespace(robustness_units={"sigma_x": "m", "gust": "N"}, robustness_note="sensor: the toy's noise")
+    text = page.robustness_html({"sensor": {"sigma_x": 0.5}, "gust": 2.0}, toy)
+    assert "<code>sensor.sigma_x</code> = 0.5 m" in text and "<code>gust</code> = 2.0 N" in text
+    assert "sensor: the toy&#x27;s noise" in text
+    src = Path(page.__file__).read_text()
+    assert not any(w in src for w in ("AttitudeSensor", "PoseSensor", "sigma_R", "tau_dist", "unicycle", "hub inertia"))
+    for name in ("spacecraft", "unicycle"):
+        k = kit.get(name)
+        assert k.robustness_note and k.robustness_units  # the paper kits say what their inputs are

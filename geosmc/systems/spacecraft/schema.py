@@ -56,6 +56,12 @@ ENVIRONMENT = ("tau_dist", "tau_dist_amp", "tau_dist_freq", "orbit_rate", "frict
 # the runner_kwargs keys that are robustness inputs (what the controller does not know) -> their value when off
 # (geosmc.compare's robust case); plant.tau_max is not one: the controller knows it and saturates at it too
 ROBUSTNESS_INPUTS = {"environment": {}, "sensor": None, "J_model": None}
+# compare.html: the units of the robustness inputs' keys, and what they are
+ROBUSTNESS_UNITS = {"tau_dist": "N m", "tau_dist_amp": "N m", "tau_dist_freq": "rad/s", "orbit_rate": "rad/s",
+                    "friction_coulomb": "N m", "friction_viscous": "N m s", "J_model": "kg m²", "sigma_R": "rad",
+                    "sigma_Omega": "rad/s"}
+ROBUSTNESS_NOTE = ("J_model is the controllers' model of the hub inertia (they are tuned on it), sensor the "
+                   "AttitudeSensor FMU's noise on the measured R and Ω")
 _RATES = {"lambda": (positive(), _SLEW["controller"]["lambda"]),
           "k_s": (positive(), _SLEW["controller"]["k_s"]),
           # the law's model of the hub inertia (absent = plant.J; another value is a model mismatch)

@@ -48,6 +48,10 @@ PLANT.update({  # robustness inputs, 0 = off (absent from the paper's spec: its 
 # the runner_kwargs keys that are robustness inputs (the plant's wheel torque limit and the PoseSensor, which the
 # controller does not know) -> their value when off (geosmc.compare's robust case)
 ROBUSTNESS_INPUTS = {"tau_max": 0.0, "sensor": None}
+# compare.html: the units of the robustness inputs' keys, and what they are
+ROBUSTNESS_UNITS = {"tau_max": "N m per wheel", "sigma_p": "m", "sigma_theta": "rad"}
+ROBUSTNESS_NOTE = ("sensor is the PoseSensor FMU's noise on x, y, θ, tau_max the plant's wheel torque limit, which "
+                   "no unicycle controller knows")
 # spec key (= UnicycleSMC FMU parameter) -> SE2SmoothController argument
 SMOOTH_ARGS = {"smooth_k_1": "k_1", "smooth_k_2": "k_2", "k_12": "k_12", "c_nu": "c_nu", "c_omega": "c_omega"}
 
