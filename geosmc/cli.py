@@ -505,9 +505,9 @@ def _compare_backend(spec) -> str:
 def _add_compare(sub, spec_args) -> None:
     c = sub.add_parser("compare", help="geometric SMC vs baselines on one spec, nominal and (when the spec sets "
                        "robustness inputs) robust: compare.csv, compare.json, compare.html")
-    c.add_argument("spec", help="spec TOML path or built-in name (unicycle, spacecraft_slew, spacecraft_track)")
+    c.add_argument("spec", metavar="SPEC", help="built-in name (see `geosmc spec list`) or .toml spec")
     spec_args(c)
-    c.add_argument("--out", required=True)
+    c.add_argument("--out", required=True, metavar="DIR", help="output folder")
     c.add_argument("--controllers", default=None, help="comma-separated subset (default: all for the system)")
     c.add_argument("--t-end", dest="compare_t_end", type=float, default=None, help="override run.t_end, s")
     c.add_argument("--gain-rule", choices=["rate", "peak"], default="rate",
@@ -516,6 +516,8 @@ def _add_compare(sub, spec_args) -> None:
                    help="fmu: the controllers' FMUs co-simulated; python: the sampled-data Python simulator "
                         "(default: fmu where the system's kit wires compare's FMU loop, else python)")
     c.add_argument("--fmu-dir", default=None, metavar="DIR", help="folder with the FMUs (fmu backend)")
+    c.add_argument("--no-progress", dest="progress", action="store_false",
+                   help="no progress bar (a bar appears when a run is projected to last more than a few seconds)")
     c.set_defaults(func=cmd_compare)
 
 
@@ -591,9 +593,8 @@ def _campaign_parser(sub, fmt, spec_args) -> None:
                                    "of workers), on an embedded Dask LocalCluster or an existing cluster "
                                    "(--scheduler). Writes DIR/runs/*.parquet (one file per finished batch), "
                                    "DIR/summary.json and DIR/campaign.html.")
-    c.add_argument("spec", metavar="SPEC", help="built-in campaign (spacecraft_almost_global, spacecraft_robust, "
-                                                "unicycle_grid, unicycle_robust) or a .toml spec with a "
-                                                "[campaign] table")
+    c.add_argument("spec", metavar="SPEC", help="built-in campaign (the 'Campaign:' lines of `geosmc spec list`) "
+                                                "or a .toml spec with a [campaign] table")
     c.add_argument("--samples", type=int, required=True, metavar="N", help="number of runs")
     c.add_argument("--out", required=True, metavar="DIR", help="campaign folder")
     c.add_argument("--seed", type=int, default=0, metavar="S", help="campaign seed")

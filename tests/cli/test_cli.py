@@ -191,3 +191,21 @@ def test_the_console_entry_passes_the_exit_status_on(tmp_path):
     p = subprocess.run([sys.executable, "-c", "import sys; sys.argv = ['geosmc', 'spec', 'list']; "
                         "from geosmc.cli import console; console()"], capture_output=True, text=True)
     assert p.returncode == 0 and "unicycle" in p.stdout
+
+
+@pytest.mark.parametrize("flag, shown", [([], True), (["--no-progress"], False)])
+def test_compare_no_progress_turns_the_runs_bars_off(tmp_path, capsys, monkeypatch, flag, shown):
+    """`geosmc compare --no-progress`, as `simulate` and `campaign`: the runs compare starts see progress off."""
+    import geosmc.compare
+    from geosmc import runbudget
+
+    seen = []
+
+    def fake_compare(*a, **kw):
+        seen.append(runbudget.options()["progress"])
+        raise SystemExit(0)
+
+    monkeypatch.setattr(geosmc.compare, "compare", fake_compare)
+    with pytest.raises(SystemExit):
+        cli.main(["compare", "rotor_slew", "--out", str(tmp_path / "c"), *flag])
+    assert seen == [shown]
