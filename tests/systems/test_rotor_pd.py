@@ -27,7 +27,10 @@ def test_compare_runs_the_pd_against_the_geometric_law():
 
     rows = {r["controller"]: r for r in compare("rotor_slew", t_end=20.0)["rows"]}
     assert set(rows) == {"geometric_smc", "pd"}
+    # the PD is matched to the geometric loop's local rates (the default SystemKit.compare_law): its slowest linear
+    # rate is the geometric loop's — not λ = 0.5 1/s, which the geometric loop beats (its gradient term 𝕄♯Aᵀ dV
+    # moves its poles to −0.680, −1.820 for λ = 0.5, k_s = 2)
+    assert rows["pd"]["slowest_linear_rate_per_s"] == pytest.approx(rows["geometric_smc"]["slowest_linear_rate_per_s"],
+                                                                    rel=1e-5)
     spec = load_spec("rotor_slew")
-    lam = spec["controller"]["lambda"]
-    # the PD is matched to the geometric law's λ, k_s: its slowest linear rate is min(λ, k_s)
-    assert rows["pd"]["slowest_linear_rate_per_s"] == pytest.approx(min(lam, spec["controller"]["k_s"]), rel=1e-5)
+    assert rows["geometric_smc"]["slowest_linear_rate_per_s"] > spec["controller"]["lambda"] * 1.3
