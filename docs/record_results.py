@@ -1,8 +1,8 @@
 """``make results``: run the commands whose output the docs' results page shows, and stamp each folder.
 
 Each ``docs/results/<name>/`` receives what the command itself wrote (``compare.json``, ``cli_bench.json``, a figure)
-and ``stamp.json``: the commit (``git describe --always --dirty``), the machine (``platform.node()``, processor,
-cores), the UTC date and the exact command. Commit the folder; ``make docs`` renders it (docs/generate.py) without
+and ``stamp.json``: the commit (``git describe --always``, ``-dirty`` for changes outside docs/results), the
+machine (``platform.node()``, processor, cores), the UTC date and the exact command. Commit the folder; ``make docs`` renders it (docs/generate.py) without
 running anything. ``python docs/record_results.py NAME ...`` records only those.
 """
 from __future__ import annotations
@@ -98,11 +98,17 @@ for _m in ("slew_zoh", "unicycle_transient", "unicycle_zoh", "mrp_pid", "spacecr
 
 
 def _commit() -> str:
+    """``git describe --always``, with ``-dirty`` when the checkout has changes outside docs/results (the records
+    being written there do not make the code that produced them dirty)."""
     try:
-        return subprocess.run(["git", "describe", "--always", "--dirty"], cwd=ROOT, capture_output=True, text=True,
+        head = subprocess.run(["git", "describe", "--always"], cwd=ROOT, capture_output=True, text=True,
                               check=True).stdout.strip()
+        changes = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".",
+                                  ":(exclude)docs/results"], cwd=ROOT, capture_output=True, text=True,
+                                 check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
+    return head + ("-dirty" if changes else "")
 
 
 def _machine() -> str:
@@ -112,6 +118,7 @@ def _machine() -> str:
 def record(name: str) -> Path:
     title, argv, keep = RECORDS[name]
     dest = RESULTS / name
+    commit = _commit()  # the code that runs, before anything is written
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "out"
         cmd = [PY] + [a.replace("{out}", str(out)) for a in argv]
@@ -122,7 +129,7 @@ def record(name: str) -> Path:
         for f in keep:
             shutil.copy2(out / f, dest / f)
     shown = " ".join(["python"] + [a.replace("{out}", "OUT") for a in argv])
-    stamp = {"title": title, "commit": _commit(), "machine": _machine(),
+    stamp = {"title": title, "commit": commit, "machine": _machine(),
              "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"), "command": shown}
     (dest / "stamp.json").write_text(json.dumps(stamp, indent=2) + "\n")
     return dest
