@@ -294,6 +294,9 @@ def gains_dict(law) -> dict:
     if hasattr(gn, "as_dict"):
         return gn.as_dict()
     d = {"lambda": gn.lambda_, "k_s": gn.k_s, "tau_max": gn.tau_max}
+    for k in ("k_i", "integral_limit"):  # the integral law's (IntegralSlidingModeGains)
+        if hasattr(gn, k):
+            d[k] = getattr(gn, k)
     kin = getattr(law, "kin", None)
     for k in ("k_b", "k_1", "k_2"):
         if hasattr(kin, k):

@@ -48,6 +48,10 @@ def test_peak_rule_leaves_the_own_gain_controllers_alone():
     assert (g.lambda_, g.k_s, g.k_i) == (sc.geometric["lambda"], sc.geometric["k_s"], sc.geometric["k_s"] / 4)
     laws = make_controllers(sc, ["geometric_smc", "integral_smc", "mrp_pd"], "peak")
     assert laws["integral_smc"].gains == g
+    from geosmc.compare.scenario import gains_dict
+
+    rec = gains_dict(own)  # compare.csv's gains column: the integral gains too (k_i was missing)
+    assert (rec["k_i"], rec["integral_limit"]) == (g.k_i, g.integral_limit) and rec["k_i"] == rec["k_s"] / 4
     window = laws["mrp_pd"].peak_window_s
     assert not hasattr(laws["integral_smc"], "peak_window_s")
     target = peak_torque(sc, laws["geometric_smc"], window)
