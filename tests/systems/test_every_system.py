@@ -6,6 +6,10 @@ linearization's poles equal those of the linear closed loop derived by hand,
     ẋ = −λx − Aς,   ς̇ = −k_s ς + 𝕄⁻¹Aᵀ Hess V(e) x      (x = log g_e, ς = ṙ + w),
 (eqs. w, s2, TckCtrl at first order); an entry point of a package installed on a temporary ``sys.path`` is found
 by the real ``importlib.metadata`` discovery.
+
+Your own kit: install its package (its ``geosmc.systems`` entry point registers it) and run this file from a geosmc
+checkout, ``python -m pytest tests/systems/test_every_system.py -k <kind>`` (docs/extending.md, "Testing your kit");
+a kit without FMUs skips the FMU test without building any.
 """
 import json
 import sys
@@ -16,6 +20,7 @@ import pytest
 
 from geosmc.spec import load_spec
 from geosmc.systems import kit
+from poletools import pole_distance
 
 KITS = kit.names()
 
@@ -82,9 +87,10 @@ def test_python_run_decreases_W(system):
     assert checked, f"{system.name}: no built-in spec starts with W > 0"
 
 
-def test_fmu_run_equals_python_where_the_kit_has_fmus(system, fmu_dir):
+def test_fmu_run_equals_python_where_the_kit_has_fmus(system, request):
     if not system.fmu_models:
         pytest.skip(f"{system.name}: no FMUs (Python only)")
+    fmu_dir = request.getfixturevalue("fmu_dir")  # after the skip: a Python-only kit needs no FMUs built
     spec = short(load_spec(system.builtin_specs[0]))
     py = system.simulate_python(spec)
     fm = system.simulate_fmu(spec.replace("run.backend=fmu"), str(fmu_dir))
@@ -124,11 +130,30 @@ def test_generic_linearization_matches_the_hand_derived_loop(system):
     lam, ks = law.gains.lambda_, law.gains.k_s
     m = S.shape_dim
     hand = np.block([[-lam * np.eye(n), -A], [np.linalg.solve(M, A.T @ H), -ks * np.eye(m)]])
-    expected = np.sort_complex(np.linalg.eigvals(hand))
-    got = np.sort_complex(lin["poles"])
-    assert np.max(np.abs(got - expected)) <= 1e-5 * max(1.0, float(np.max(np.abs(expected))))
+    expected = np.linalg.eigvals(hand)
+    got = np.asarray(lin["poles"], complex)
+    assert pole_distance(got, expected) <= 1e-5 * max(1.0, float(np.max(np.abs(expected))))
     assert np.all(got.real < 0)
     assert lin["momentum_leak"] <= 1e-9
+
+
+def test_poles_are_compared_as_sets_not_as_sorted_arrays():
+    """Poles sharing a real part up to round-off (the rigid body of examples/own_system: all six at −0.75) sort by
+    the round-off: the sorted arrays pair different poles (a false difference, 0.1125 here, 0.57 in the case that
+    found it); the pairing does not. A genuinely different set still fails."""
+    got = np.array([-0.75 + 0.4344j, -0.75 - 0.4344j, -0.7500000000000002 + 0.3219j, -0.7500000000000002 - 0.3219j,
+                    -0.75 + 0.25j, -0.75 - 0.25j])
+    same = np.array([-0.7500000000000002 + 0.4344j, -0.7500000000000002 - 0.4344j, -0.75 + 0.3219j,
+                     -0.75 - 0.3219j, -0.75 + 0.25j, -0.75 - 0.25j])
+    old = np.max(np.abs(np.sort_complex(got) - np.sort_complex(same)))
+    assert old == pytest.approx(0.1125)  # the old comparison's false difference (its tolerance: 1e-5)
+    assert pole_distance(got, same) < 1e-15
+    assert pole_distance(got[::-1], same) < 1e-15  # any order
+    other = same.copy()
+    other[2:4] = -0.75 + 0.3319j, -0.75 - 0.3319j
+    assert pole_distance(got, other) == pytest.approx(0.01, abs=1e-12)
+    assert pole_distance(got, same[:4]) == float("inf")  # a pole missing
+    assert pole_distance([-1.0, -1.0, -2.0], [-1.0, -2.0, -2.0]) == pytest.approx(1.0)  # multiplicities count
 
 
 def test_report_case_never_raises(system):
