@@ -20,6 +20,8 @@ def test_every_example_is_tested():
     tested = {"own_spacecraft", "control_actuator_lag", "fmu_in_libcosim"}
     assert {p.stem for p in EXAMPLES.glob("*.py")} == tested
     assert len(tested) >= 3
+    # the example packages (folders): examples/own_system is tested by test_own_system.py
+    assert {p.name for p in EXAMPLES.iterdir() if p.is_dir() and not p.name.startswith(("_", "."))} == {"own_system"}
 
 
 def test_own_spacecraft_both_backends_agree(tmp_path):

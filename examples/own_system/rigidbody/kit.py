@@ -1,0 +1,105 @@
+"""The rigid body's system kit (kind ``rigid_body``, Python only): schema, build, the law, compare's hooks.
+
+Tables and keys (SI units):
+
+- ``[plant]`` ``J`` (3×3 inertia, kg m², SPD), ``tau_max`` (N m per axis, ≥ 0, 0 = off; the law saturates at it)
+- ``[controller]`` ``kind = "geometric_smc"`` (Thm 3.3 with the SO(3) log controller): ``lambda``, ``k_s`` (1/s, > 0)
+- ``[reference]`` ``kind = "slew"`` (``axis``, ``angle`` rad, ``t0`` s, ``T`` s > 0; quintic rest-to-rest) |
+  ``"hold"`` (``rotvec`` rad: R_d = exp(rotvec))
+- ``[initial]`` ``rotvec0`` (rad: R(0) = exp(rotvec0)), ``Omega0`` (body rate, rad/s)
+- ``[run]`` as every system; ``backend`` must be ``"python"`` (no FMUs)
+"""
+from __future__ import annotations
+
+import importlib.resources
+
+import numpy as np
+
+from geosmc.systems.kit import Built
+from geosmc.systems.kit_schema import TableSchemaKit
+
+SPEC = "rigid_body_slew"
+
+
+class RigidBodyKit(TableSchemaKit):
+    name = "rigid_body"  # = the entry point's name = system.kind of its specs
+    title = "rigid body on SO(3) driven directly by body torques, no wheels (examples/own_system)"
+    builtin_specs = (SPEC,)
+    spec_dir = importlib.resources.files(__package__)  # rigid_body_slew.toml beside this file (package data)
+    default_spec = SPEC  # its tables are the defaults, its kinds the default kinds
+    fmu_roles: dict = {}  # Python only
+    constrained = False  # Thm 3.3
+    shape_rate_series = "Omega"  # the series of ṙ (here Ω) that compare plots and campaigns read
+
+    # -- spec schema: {key: (check, default)}; controller and reference tables by kind ---------------------------
+    def schema_tables(self) -> dict:
+        from geosmc.spec.fields import array, nonnegative, nonzero_vector, positive, real, spd3
+
+        d = self.spec_defaults()
+        vec3 = array((3,), real())
+        plant = {"J": (spd3(), d["plant"]["J"]), "tau_max": (nonnegative(), d["plant"]["tau_max"])}
+        controllers = {"geometric_smc": {"lambda": (positive(), d["controller"]["lambda"]),
+                                         "k_s": (positive(), d["controller"]["k_s"])}}
+        r = d["reference"]
+        references = {"slew": {"axis": (nonzero_vector(3), r["axis"]), "angle": (real(), r["angle"]),
+                               "t0": (nonnegative(), r["t0"]), "T": (positive(), r["T"])},
+                      "hold": {"rotvec": (vec3, [0.0, 0.0, 0.0])}}
+        initial = {"rotvec0": (vec3, d["initial"]["rotvec0"]), "Omega0": (vec3, d["initial"]["Omega0"])}
+        return {"plant": plant, "controller": controllers, "reference": references, "initial": initial}
+
+    # -- building and running ------------------------------------------------------------------------------------
+    def build(self, spec) -> Built:
+        """Plant ``RigidBody(J)``, the law, the reference, the initial state (r(0) = 0: the virtual shape's origin is
+        arbitrary, nothing depends on r) and the torque limit."""
+        from geosmc.lie import SO3
+        from geosmc.references.attitude import ConstantAttitude, RestToRestSlew
+        from geosmc.simulate.simulator import InitialState
+
+        from .plant import RigidBody
+
+        p, c, r, ini = spec["plant"], spec["controller"], spec["reference"], spec["initial"]
+        plant = RigidBody(p["J"])
+        law = self.build_law(plant, c, p["tau_max"])
+        if r["kind"] == "slew":
+            ref = RestToRestSlew(tuple(r["axis"]), r["angle"], r["t0"], r["T"])
+        else:
+            ref = ConstantAttitude(SO3.exp(np.asarray(r["rotvec"], float)))
+        x0 = InitialState(SO3.exp(np.asarray(ini["rotvec0"], float)), np.zeros(3),
+                          np.asarray(ini["Omega0"], float), np.zeros(0))
+        return Built(plant=plant, law=law, reference=ref, initial=x0, actuator=self.actuator_of(p["tau_max"]))
+
+    def build_law(self, model, gains, tau_max=0.0):
+        """The Thm 3.3 law on ``model`` (the plant, or compare's model of it) with the [controller] table ``gains``:
+        the one place the kit constructs it (``build`` and compare call it)."""
+        from geosmc.control import SlidingModeGains, SlidingModeTracking
+        from geosmc.kinematic import SO3LogController
+
+        return SlidingModeTracking(model, SO3LogController(), SlidingModeGains(gains["lambda"], gains["k_s"], tau_max))
+
+    def simulate_python(self, spec, **kw):
+        """The sampled-data loop at run.h with the plant integrated by fixed-step RK4 at run.h_int (the default
+        integrator is DOP853 at tight tolerances, which ignores run.h_int)."""
+        kw.setdefault("plant_integrator", "rk4")
+        return super().simulate_python(spec, **kw)
+
+    # -- geosmc compare ------------------------------------------------------------------------------------------
+    def _make_baselines(self):
+        """The geometric law (None: built by ``build_law`` with the spec's gains) and the PD of ``pd.py``, its gains
+        matched to the rates (α, β) of ``compare_law``."""
+        from .pd import RigidBodyPD, RigidBodyPDGains
+
+        return {"geometric_smc": None,
+                "pd": lambda S, a, b, tau_max, ctx: RigidBodyPD(S, RigidBodyPDGains.matched(a, b, tau_max))}
+
+    def compare_law(self, model, geometric, tau_max, scenario):
+        """α, β = the slowest and fastest local decay rates of the geometric law's closed loop linearized at the
+        identity (the default takes λ, k_s, which are not the loop's rates here: the gradient coupling 1/(2J_i)
+        moves all six poles to Re s = −(λ + k_s)/2 = −0.75 for the built-in spec)."""
+        from geosmc.baselines.linear import jacobian
+
+        geo = self.build_law(model, geometric, tau_max)
+        rates = -np.asarray(jacobian(geo, kit=self)["poles"]).real
+        return geo, float(np.min(rates)), float(np.max(rates)), {}
+
+
+KIT = RigidBodyKit()
