@@ -5,6 +5,8 @@ Every generated page comes from one source, so that no table is typed by hand:
 
 - ``generated/specs_tables.md``: every key, default and rule of every registered system kit's spec schema
   (:func:`geosmc.systems.kit.names` / ``SystemKit.schema_tables``, the shared ``[run]`` and ``[campaign]`` keys);
+- ``generated/builtin_specs.md``: every built-in spec (``geosmc.spec.builtin_names``) with its system and the first
+  paragraph of its file's comment;
 - ``generated/cli_reference.md``: every subcommand and option of ``geosmc.cli.build_parser()``;
 - ``fmus/models/<Model>.md`` and ``generated/fmu_units.md``: one page per ``fmu_src/*/variables.json``;
 - ``generated/results_tables.md``: the tables of the JSON files under ``docs/results/`` (written by ``make results``:
@@ -87,6 +89,30 @@ def specs_tables(kits=None) -> str:
         if k.campaign_schema is not None:
             L += ["### `[campaign]`", ""] + _table({**k.campaign_schema, **COMMON}) + [""]
     return "\n".join(L)
+
+
+def _spec_summary(text: str) -> str:
+    """The first paragraph of a spec file's leading comment (its description), on one line."""
+    lines = []
+    for line in text.splitlines():
+        if not line.startswith("#"):
+            break
+        words = line.lstrip("#").strip()
+        if not words and lines:
+            break
+        lines.append(words)
+    return " ".join(w for w in lines if w).replace("|", "\\|")
+
+
+def builtin_specs_list() -> str:
+    """Markdown table of every built-in spec (``geosmc spec list``: geosmc/specs and each registered kit's own)."""
+    from geosmc.spec import builtin_names, builtin_text, load_spec
+
+    names = builtin_names()
+    L = [f"{len(names)} built-in specs (`geosmc spec list`):", "", "| spec | system | what |", "|---|---|---|"]
+    for n in names:
+        L.append(f"| `{n}` | `{load_spec(n).kind}` | {_spec_summary(builtin_text(n))} |")
+    return "\n".join(L) + "\n"
 
 
 # -------------------------------------------------------------------------------------------------------- cli
@@ -447,6 +473,7 @@ def write_all(out: Path | None = None, *, fmu_src: Path | None = None, results: 
     """Write every generated page under ``out`` (default: this folder); returns the paths written."""
     out = Path(out) if out is not None else DOCS
     pages = {out / "generated" / "specs_tables.md": specs_tables(),
+             out / "generated" / "builtin_specs.md": builtin_specs_list(),
              out / "generated" / "cli_reference.md": cli_reference(),
              out / "generated" / "results_tables.md": results_tables(results),
              out / "generated" / "comparisons.md": comparisons_page(results)}

@@ -79,6 +79,21 @@ def test_specs_page_iterates_the_registry():
     assert "## `rotor_docs_twin`" not in gen.specs_tables()
 
 
+def test_builtin_specs_list_is_every_builtin_spec():
+    """docs/specs.md's list of built-in specs is `geosmc spec list`'s (no hand count): every name with its system
+    and its file's first comment paragraph; the count in its first line is theirs."""
+    from geosmc.spec import builtin_names, builtin_text, load_spec
+
+    page = gen.builtin_specs_list()
+    names = builtin_names()
+    assert page.startswith(f"{len(names)} built-in specs") and len(names) >= 10
+    rows = [line for line in page.splitlines() if line.startswith("| `")]
+    assert [r.split("`")[1] for r in rows] == names
+    for n, row in zip(names, rows):
+        assert f"| `{load_spec(n).kind}` |" in row
+        assert builtin_text(n).splitlines()[0].lstrip("# ").strip() in row
+
+
 # -------------------------------------------------------------------------------------------------------- cli
 def _subparsers(parser):
     for a in parser._actions:
