@@ -120,7 +120,7 @@ def test_simulate_equals_an_independent_integration_of_eulers_equations(rigid_bo
 
 
 def test_compare_matches_the_baseline_to_the_linearized_rates(rigid_body):
-    """compare_law: α, β are the loop's local rates (0.75, 0.75), not λ, k_s = (0.5, 1.0) (the default's)."""
+    """compare_law (SystemKit's default): α, β are the loop's local rates (0.75, 0.75), not λ, k_s = (0.5, 1.0)."""
     import geosmc
 
     spec = geosmc.load_spec(SPEC)

@@ -91,15 +91,5 @@ class RigidBodyKit(TableSchemaKit):
         return {"geometric_smc": None,
                 "pd": lambda S, a, b, tau_max, ctx: RigidBodyPD(S, RigidBodyPDGains.matched(a, b, tau_max))}
 
-    def compare_law(self, model, geometric, tau_max, scenario):
-        """α, β = the slowest and fastest local decay rates of the geometric law's closed loop linearized at the
-        identity (the default takes λ, k_s, which are not the loop's rates here: the gradient coupling 1/(2J_i)
-        moves all six poles to Re s = −(λ + k_s)/2 = −0.75 for the built-in spec)."""
-        from geosmc.baselines.linear import jacobian
-
-        geo = self.build_law(model, geometric, tau_max)
-        rates = -np.asarray(jacobian(geo, kit=self)["poles"]).real
-        return geo, float(np.min(rates)), float(np.max(rates)), {}
-
 
 KIT = RigidBodyKit()
