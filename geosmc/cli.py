@@ -139,8 +139,11 @@ def _simulate_spec(spec, args, *, compare: bool, check_fraction: float | None = 
     """(result, python twin or None) of a spec; check_fraction: the twin runs only that first part of the run."""
     from .route import simulate_spec
 
-    fmu_dir = _fmu_dir(args)
+    # the FMU folder only for a run on the FMUs: resolving it may build them (a C compiler, every system's FMUs),
+    # which a Python run, and a kit without FMUs, never needs (the Python twin of --compare is a Python run too)
+    fmu_dir = None
     if spec["run"]["backend"] == "fmu":
+        fmu_dir = _fmu_dir(args)
         _check_fmus(fmu_dir, _fmu_names(spec))
     progress = getattr(args, "progress", True)
     if spec["run"]["backend"] == "python" and getattr(args, "sample_time", None) == 0:
@@ -184,6 +187,12 @@ def cmd_simulate(args) -> int:
     # forked before the spec is read: matplotlib is imported while it runs (--no-figures: none, nothing imported)
     with FigureWorkers(None if draw else 0) as figures:
         spec = _load(args.spec, args.set, args)
+        if args.compare and spec["run"]["backend"] != "fmu":
+            from .systems import kit
+
+            how = "add --backend fmu" if kit.get(spec.kind).fmu_models else f"system {spec.kind!r} has no FMUs"
+            raise CLIError(f"--compare checks an FMU run against its Python twin; {spec.name!r} runs on the Python "
+                           f"backend (run.backend = \"python\"): drop --compare ({how})")
         folder = OutputFolder(args.out)  # checked before anything runs
         try:
             res, ref = _simulate_spec(spec, args, compare=args.compare)
