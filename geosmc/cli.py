@@ -210,6 +210,11 @@ def cmd_spec(args) -> int:
     from .spec import builtin_names, builtin_text, load_spec
 
     if args.action == "list":
+        from .spec.load import missing_builtins
+
+        for kind, n, path in missing_builtins():  # declared by a kit, its file not there: said, not dropped
+            print(f"geosmc: warning: system kit {kind!r} declares built-in spec {n!r} at {path}, but the file is "
+                  f"missing (not packaged? see the kit package's package-data)", file=sys.stderr)
         for n in builtin_names():
             s = load_spec(n)
             first = builtin_text(n).splitlines()[0].lstrip("# ").strip()

@@ -100,6 +100,31 @@ def _builtin_files() -> dict:
     return out
 
 
+def missing_builtins() -> list:
+    """The built-in specs a registered kit declares (``SystemKit.builtin_specs``) whose TOML file is not there:
+    [(kit name, spec name, path it was looked for at)], e.g. a kit's package built without its .toml package data."""
+    from ..systems import kit as _kit
+
+    files = _builtin_files()
+    out = []
+    for k in _kit.kits():
+        for n in k.builtin_specs:
+            if n not in files:
+                where = k.spec_dir if k.spec_dir is not None else _builtin_dir()
+                out.append((k.name, n, str(where.joinpath(f"{n}.toml"))))
+    return out
+
+
+def _missing_message(name: str) -> str | None:
+    """The one line for a declared built-in spec whose file is missing (None: no kit declares ``name``)."""
+    for kind, n, path in missing_builtins():
+        if n == name:
+            return (f"system kit {kind!r} declares built-in spec {n!r} (SystemKit.builtin_specs) at {path}, but the "
+                    f"file is missing (not packaged? list *.toml in the kit package's package-data, e.g. "
+                    f"[tool.setuptools.package-data])")
+    return None
+
+
 def builtin_text(name: str) -> str:
     """The TOML text of a built-in spec (with its comments), e.g. to copy and edit.
 
@@ -124,7 +149,7 @@ def builtin_text(name: str) -> str:
     """
     files = _builtin_files()
     if name not in files:
-        raise SpecError(f"no built-in spec {name!r} (built-in: {', '.join(sorted(files))})")
+        raise SpecError(_missing_message(name) or f"no built-in spec {name!r} (built-in: {', '.join(sorted(files))})")
     return files[name].read_text()
 
 
@@ -169,6 +194,9 @@ def load_spec(source, overrides=()) -> Spec:
     if s in builtin_names() and not p.exists():
         return resolve(s, f"builtin:{s}", tomllib.loads(builtin_text(s)), list(overrides))
     if not p.exists():
+        missing = _missing_message(s)
+        if missing is not None:
+            raise SpecError(f"spec {s!r}: {missing}")
         raise SpecError(f"spec {s!r}: no such file and no built-in spec of that name "
                         f"(built-in: {', '.join(builtin_names())})")
     if p.is_dir():
