@@ -500,7 +500,9 @@ def cmd_compare(args) -> int:
                   backend=backend, fmu_dir=fmu_dir)
     if args.backend is None:
         print(f"backend: {backend} (the default for system {spec.kind!r}; --backend python | fmu chooses)")
-    print(table_markdown(out["rows"]))
+    from .systems import kit
+
+    print(table_markdown(out["rows"], kit.get(spec.kind).shape_rate_label))
     print(f"written {Path(args.out) / 'compare.csv'}, {Path(args.out) / 'compare.json'} and "
           f"{Path(args.out) / 'compare.html'}")
     return 0

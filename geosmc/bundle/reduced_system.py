@@ -89,6 +89,17 @@ class ReducedSystem:
         rhs = 0.5 * self.h(r, rdot, xi, p) - self.potential_grad(r) + np.asarray(tau, dtype=float)
         return -np.einsum("kij,i,j->k", Gam, rdot, rdot) + np.linalg.solve(self.M(r), rhs)
 
+    def outputs(self, g, r, rdot, p) -> dict:
+        """The plant's named outputs at a state, which the Python runner (``geosmc.simulate.record``) records at every
+        record time as the result's series (result.csv's columns after the law's diagnostics): name -> a scalar or
+        a 1-D array. A kit with FMUs names them as its plant FMU's outputs, and its ``SystemKit.shape_rate_series``
+        (compare's shape speeds) must be one of them. Default: the shape ``r``, the shape velocity ``rdot`` and,
+        with momentum, ``p`` — the series ``SystemKit.shape_rate_series`` names by default."""
+        out = {"r": np.asarray(r, dtype=float).copy(), "rdot": np.asarray(rdot, dtype=float).copy()}
+        if self.momentum_dim:
+            out["p"] = np.asarray(p, dtype=float).copy()
+        return out
+
     def kinetic_energy(self, r, rdot, p) -> float:
         """½⟨p, I⁻¹p⟩ + ½ ṙᵀ𝕄ṙ in the block-diagonal (locked velocity) form (eq. rDMetric)."""
         rdot = np.asarray(rdot, dtype=float)

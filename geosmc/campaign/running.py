@@ -153,7 +153,7 @@ def metrics(kind: str, data: dict, res) -> dict:
     from ..systems import kit as _kit
 
     kit = _kit.get(kind)
-    wheel = np.asarray(res[kit.shape_rate_series]).reshape(len(t), -1)
+    wheel = kit.shape_rates(res)
     out = {
         "final_pose_error": float(err[-1]), "final_xi_e": float(res["xi_e_norm"][-1]),
         "peak_tau": float(np.max(np.sqrt(tau_sq))), "peak_wheel_speed": float(np.max(np.abs(wheel))),

@@ -40,6 +40,6 @@ def run_fmu(sc: Scenario, law, t_end: float, fmu_dir=DEFAULT_FMU_DIR) -> dict:
                            stride=1, **off)
     n = int(round(t_end / sc.h))
     tau = np.asarray(res["tau"], float).reshape(len(res.t), -1)[:n]
-    rdot = np.asarray(res[kit.shape_rate_series], float).reshape(len(res.t), -1)[:n]
+    rdot = kit.shape_rates(res)[:n]
     return {"t": np.asarray(res.t)[:n], "tau": tau, "rdot": rdot, "err": np.asarray(res["pose_error_fro"])[:n],
             "series": res.records, "controller_fmu": ctl[0], "wall_time_s": res.meta["wall_time_s"]}

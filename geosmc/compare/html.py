@@ -34,8 +34,9 @@ CONTROLLER_STYLES = ("-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 2)))
 
 def figure(runs: dict, kind: str, robust_runs: dict | None = None, tau_max: float = 0.0):
     """The overlaid time histories (matplotlib Figure): one colour, line style and width per controller; the robust
-    case's curves in the same style, lighter; ‖τ‖ with τ_max dashed when an actuator limit is set; wheel speeds in
-    rad/s."""
+    case's curves in the same style, lighter; ‖τ‖ with τ_max dashed when an actuator limit is set; the shape speeds
+    (the kit's ``shape_rate_series``, e.g. wheel speeds) in rad/s, or a "not recorded" note in their panel when the
+    runs do not have that series."""
     from matplotlib.figure import Figure  # the object API: the user's matplotlib backend is left alone
 
     from ..scenarios.plots import LEGEND_PT, WHEEL_UNIT, draw_tau_max, log_axis
@@ -48,6 +49,9 @@ def figure(runs: dict, kind: str, robust_runs: dict | None = None, tau_max: floa
                 "linewidth": 2.6 - 1.6 * i / max(n - 1, 1)} for i, c in enumerate(names)}
     curves = [(c, runs[c], {}, c) for c in runs]
     curves += [(c, r, {"alpha": 0.5}, f"{c} (robust)") for c, r in (robust_runs or {}).items()]
+    k = _kit.get(kind)
+    rate, speed = k.shape_rate_series, f"{k.shape_rate_label} speed"
+    missing = []
     for c, r, extra, label in curves:
         res = r["result"]
         t = res.t
@@ -55,18 +59,25 @@ def figure(runs: dict, kind: str, robust_runs: dict | None = None, tau_max: floa
         axs[0, 0].semilogy(*_positive(t, res["pose_error_fro"]), **kw)
         axs[0, 1].semilogy(*_positive(t, res["xi_e_norm"]), **kw)
         axs[1, 0].semilogy(*_positive(t, res["tau_norm"]), **kw)
-        wheel = res[_kit.get(kind).shape_rate_series]
+        if rate not in res.series:
+            missing.append(label)
+            continue
+        wheel = np.asarray(res[rate], float).reshape(len(t), -1)
         axs[1, 1].plot(t, np.max(np.abs(wheel), axis=1), **kw)
+    if missing:
+        axs[1, 1].text(0.5, 0.5, f"{rate!r} (the kit's shape_rate_series) not recorded by\n" + ", ".join(missing),
+                       ha="center", va="center", transform=axs[1, 1].transAxes, fontsize=LEGEND_PT)
     draw_tau_max(axs[1, 0], tau_max, log=True)
     for ax, title in zip(axs.flat, ("Frobenius ‖I − gₑ‖ (–)", "‖ξₑ‖ (1/s, m/s)", "‖τ‖ commanded (N m)",
-                                    "max |wheel speed|")):
+                                    f"max |{speed}|")):
         ax.set_title(title)
         ax.set_xlabel("t (s)")
         if ax.get_yscale() == "log":
             log_axis(ax)
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=LEGEND_PT)
-    axs[1, 1].set_ylabel(f"max |wheel speed| ({WHEEL_UNIT})")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=LEGEND_PT)
+    axs[1, 1].set_ylabel(f"max |{speed}| ({WHEEL_UNIT})")
     fig.tight_layout()
     return fig
 
@@ -127,7 +138,7 @@ td,th{{border:1px solid #999;padding:3px 6px;font-size:13px}}pre{{background:#f4
 <h1>geosmc compare — {html.escape(sc.name)} ({sc.kind})</h1>
 <p>{"FMU co-simulation (geosmc.cosim)" if out.get("backend") == "fmu" else "Python sampled-data simulator"}:
 h = {sc.h:g} s, plant RK4 step {sc.h_int:g} s, t_end = {sc.t_end:g} s;
-actuator limits τ_max = {sc.tau_max:g} N m, wheel speed limit = {sc.phi_dot_max:g} rad/s (0 = off).</p>
+actuator limits τ_max = {sc.tau_max:g} N m, {_kit.get(sc.kind).shape_rate_label} speed limit = {sc.phi_dot_max:g} rad/s (0 = off).</p>
 <h2>Cases</h2>{robustness_html(out.get("robustness", {}), _kit.get(sc.kind))}
 <h2>Metrics</h2><table><tr>{head}</tr>{body}</table>
 <pre>{html.escape(METRICS)}</pre>

@@ -287,13 +287,16 @@ def write_csv(rows, path) -> None:
             w.writerow([r[c] if isinstance(r[c], str) else repr(float(r[c])) for c in CSV_COLUMNS])
 
 
-def table_markdown(rows) -> str:
+def table_markdown(rows, shape_rate_label: str = "wheel") -> str:
     """The metrics table of compare's rows as Markdown (what the docs' results page shows).
 
     Parameters
     ----------
     rows : list of dict
         The rows of :func:`compare` (or of compare.json: NaN read back as None shows as —).
+    shape_rate_label : str, optional
+        What the column ``peak_wheel_speed_rad_s`` is the peak of (the system kit's ``shape_rate_label``: "wheel",
+        "joint", "shape"): its header is "peak <label> rad/s".
 
     Returns
     -------
@@ -305,7 +308,7 @@ def table_markdown(rows) -> str:
     cols += [("settling_time_0.001_s", "t_s(1e-3) s", "{:.1f}"),
             ("settling_time_1e-06_s", "t_s(1e-6) s", "{:.1f}"), ("rms_error_after_settling", "RMS e after t_s", "{:.2e}"),
             ("peak_tau_Nm", "peak ‖τ‖ N m", "{:.3g}"), ("integral_tau2_N2m2s", "∫‖τ‖²dt N²m²s", "{:.3g}"),
-            ("peak_wheel_speed_rad_s", "peak wheel rad/s", "{:.4g}"), ("time_in_saturation_s", "t_sat s", "{:.4g}"),
+            ("peak_wheel_speed_rad_s", f"peak {shape_rate_label} rad/s", "{:.4g}"), ("time_in_saturation_s", "t_sat s", "{:.4g}"),
             ("chattering_Nm_per_s", "TV(τ)/s N m/s", "{:.3g}"), ("final_pose_error", "final e", "{:.2e}"),
             ("slowest_linear_rate_per_s", "lin. rate 1/s", "{:.4g}")]
     L = ["| " + " | ".join(c[1] for c in cols) + " |", "|" + "---|" * len(cols)]

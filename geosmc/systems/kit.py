@@ -29,7 +29,7 @@ from typing import Any
 from dataclasses import dataclass, field
 from importlib import metadata
 
-__all__ = ["SystemKit", "Built", "KitError", "register", "unregister", "discover", "names", "get", "kits",
+__all__ = ["SystemKit", "Built", "KitError", "KitNotImplemented", "register", "unregister", "discover", "names", "get", "kits",
            "ENTRY_POINT_GROUP", "BUILTIN"]
 
 ENTRY_POINT_GROUP = "geosmc.systems"
@@ -43,6 +43,16 @@ BUILTIN = {
 
 class KitError(LookupError):
     """No kit of that name, or a kit that does not implement what was asked (says which and why)."""
+
+
+class KitNotImplemented(KitError, NotImplementedError):
+    """A :class:`SystemKit` hook the kit must implement and did not (one line: which method, its signature and what
+    it returns); a NotImplementedError too."""
+
+
+def _missing(kit, hook: str, how: str) -> KitNotImplemented:
+    """The one-line error of a kit that lacks ``hook``: ``how`` says how to provide it."""
+    return KitNotImplemented(f"system {kit.name!r} ({type(kit).__name__}) does not implement {hook}: {how}")
 
 
 @dataclass
@@ -107,7 +117,13 @@ class SystemKit:
     sensor_fmu: str | None = None
     constrained: bool = False
     demo_specs: tuple = ()  # the built-in specs `geosmc demo` runs
-    shape_rate_series: str = "rdot"  # the result series of the shape velocity ṙ (wheel speeds, joint rates)
+    # the result series of the shape velocity ṙ (wheel speeds, joint rates): "rdot" is what the Python runner
+    # records of a plant that keeps ReducedSystem.outputs' default; a plant with its own outputs names its series
+    shape_rate_series: str = "rdot"
+    # what compare's table ("peak shape rad/s") and figure ("max |shape speed|") call that series: "wheel", "joint"
+    shape_rate_label: str = "shape"
+    # the unit of the body velocity ξ (tracking.png's panel (b)); None: its group's (MatrixLieGroup.algebra_units)
+    body_velocity_units: str | None = None
     modes: dict = {}  # `geosmc simulate <name> --mode M` -> built-in spec; the first is the default
     spec_dir = None  # a Traversable/Path holding this kit's built-in specs when they are not in geosmc/specs
     # shared module the kit's code once lived in -> the kit's module(s) holding those names now: the old import paths
@@ -117,6 +133,17 @@ class SystemKit:
     @property
     def fmu_models(self) -> tuple:
         return tuple(self.fmu_roles[r] for r in ("reference", "controller", "plant") if r in self.fmu_roles)
+
+    def shape_rates(self, res):
+        """The shape speeds ṙ of a run, (number of records, m): its series ``shape_rate_series`` (KitError naming
+        the series and the ones the run has when it does not record it)."""
+        import numpy as np
+
+        if self.shape_rate_series not in res.series:
+            raise KitError(f"system {self.name!r}: its run records no series {self.shape_rate_series!r} (the kit's "
+                           f"shape_rate_series, the shape speeds ṙ); set shape_rate_series to one of "
+                           f"{', '.join(sorted(res.series))}, or record it (the plant's outputs())")
+        return np.asarray(res[self.shape_rate_series], float).reshape(len(res.t), -1)
 
     def result_order(self, backend: str) -> tuple:
         """The series order of a ``backend`` run's result.csv: the common series, then that backend's own."""
@@ -131,7 +158,9 @@ class SystemKit:
     def validate(self, doc: dict) -> dict:
         """The tables ``plant``, ``controller``, ``reference``, ``initial``, ``run`` of ``doc`` validated and with
         every default filled in (raises ``SpecError`` naming the key)."""
-        raise NotImplementedError(f"system {self.name!r}: validate")
+        raise _missing(self, "validate(doc) -> dict",
+                       "return the tables plant, controller, reference, initial, run validated with defaults filled "
+                       "in (or derive the kit from geosmc.systems.kit_schema.TableSchemaKit and give schema_tables)")
 
     @property
     def controllers(self) -> dict:
@@ -184,21 +213,26 @@ class SystemKit:
     # -- building and running -----------------------------------------------------------------------------------
     def build(self, spec) -> Built:
         """The plant, law, reference and initial state of ``spec`` (the only place a law is constructed)."""
-        raise NotImplementedError(f"system {self.name!r}: build")
+        raise _missing(self, "build(spec) -> Built",
+                       "return geosmc.systems.kit.Built(plant=, law=, reference=, initial=) of the spec")
 
     def simulate_python(self, spec, **kw):
-        """Run ``spec`` on the Python simulator (sampled-data at run.h, RK4 plant at run.h_int)."""
+        """Run ``spec`` on the Python simulator: sampled-data at run.h, the plant integrated by classical RK4 with
+        substeps ≤ run.h_int (the plant FMUs' scheme; ``plant_integrator="DOP853"`` in ``kw`` chooses the
+        adaptive integrator instead)."""
         from ..simulate.simulator import simulate
 
         b = self.build(spec)
         run = spec["run"]
         kw.setdefault("n_out", run["n_out"])
+        kw.setdefault("plant_integrator", "rk4")
         return simulate(b.law, b.reference, b.initial, run["t_end"], sample_time=run["h"],
                         substep=run["h_int"], actuator=b.actuator, measurement=b.measurement, **kw)
 
     def simulate_fmu(self, spec, fmu_dir, **kw):
         """Run ``spec`` as an FMU co-simulation (kits with ``fmu_models``)."""
-        raise KitError(f"system {self.name!r} has no FMUs: use run.backend = \"python\"")
+        raise KitError(f"system {self.name!r} has no FMUs: use run.backend = \"python\" (a kit with FMUs sets "
+                       f"fmu_roles and implements simulate_fmu(spec, fmu_dir, **kw) -> SimulationResult)")
 
     # -- the FMU loop (export, SSP, importers, campaigns) ---------------------------------------------------------
     export_specs: tuple | None = None  # built-in specs exported as .ssp by `geosmc fmus` (None: demo_specs)
@@ -207,17 +241,20 @@ class SystemKit:
     def fmu_connections(self, controller: str | None = None, sensor: bool = False) -> list:
         """The loop's connections [("Model.var", "Model.var"), …] (``controller``: another controller FMU in the
         kit's own's place; ``sensor``: through the sensor FMU)."""
-        raise KitError(f"system {self.name!r} has no FMUs")
+        raise KitError(f"system {self.name!r} has no FMUs: fmu_connections(controller=None, sensor=False) -> "
+                       f"[(\"Model.var\", \"Model.var\"), …] is for a kit with fmu_roles")
 
     def fmu_parameters(self, spec, complete: bool = False) -> dict:
         """The spec as the loop's FMU parameters {"Model.var": value} (the kit's own controller FMU; ``complete``:
         every parameter the spec determines, also those the runner leaves at their start values)."""
-        raise KitError(f"system {self.name!r} has no FMUs")
+        raise KitError(f"system {self.name!r} has no FMUs: fmu_parameters(spec, complete=False) -> "
+                       f"{{\"Model.var\": value}} is for a kit with fmu_roles")
 
     def cosim(self, fmu_dir, controller: str | None = None, sensor: bool = False, loop: str = "auto"):
         """The loop as a not yet opened ``geosmc.cosim.CoSimulation`` (reference, controller, plant[, sensor];
         ``controller``: another controller FMU in the kit's own's place; ``sensor``: through the sensor FMU)."""
-        raise KitError(f"system {self.name!r} has no FMUs")
+        raise KitError(f"system {self.name!r} has no FMUs: cosim(fmu_dir, controller=None, sensor=False, "
+                       f"loop=\"auto\") -> geosmc.cosim.CoSimulation is for a kit with fmu_roles")
 
     def robustness(self, spec) -> dict:
         """The robustness inputs the spec turns on (what the plant has and the law does not know: disturbances,
@@ -243,7 +280,8 @@ class SystemKit:
 
     def simulate_continuous(self, spec):
         """Run the continuous-time law (``geosmc simulate --sample-time 0``)."""
-        raise KitError(f"--sample-time 0 (continuous law): system {self.name!r} has no continuous-time runner")
+        raise KitError(f"--sample-time 0 (continuous law): system {self.name!r} has no continuous-time runner "
+                       f"(implement simulate_continuous(spec) -> SimulationResult)")
 
     def controller_info(self, spec) -> dict:
         """What summary.json records of the controller (kind, fmu, gains and their source)."""
@@ -285,7 +323,9 @@ class SystemKit:
         """geosmc.simulate keyword arguments (disturbance, plant, measurement, actuator) of robustness inputs."""
         if not inputs:
             return {}
-        raise KitError(f"system {self.name!r}: robustness inputs {', '.join(inputs)} have no Python runner")
+        raise KitError(f"system {self.name!r}: robustness inputs {', '.join(inputs)} have no Python runner "
+                       f"(implement robustness_kwargs(plant, model, h, **inputs) -> geosmc.simulate keyword "
+                       f"arguments: disturbance, plant, measurement, actuator)")
 
     def actuator_of(self, tau_max: float, phi_dot_max: float = 0.0):
         """The actuator callable (commanded → applied torque) of a known torque limit (N m; 0 = none)."""
@@ -307,8 +347,13 @@ class SystemKit:
         return law, geometric["lambda"], geometric["k_s"], {}
 
     def build_law(self, model, gains: dict, tau_max: float = 0.0):
-        """The geometric law of controller gains ``gains`` on ``model`` (kits override; default: ``build``)."""
-        raise KitError(f"system {self.name!r}: build_law")
+        """The geometric law of controller gains ``gains`` (the spec's [controller] table: ``lambda``, ``k_s``, …) on
+        the plant ``model``, saturating at ``tau_max`` (N m, 0 = none). Every kit that compare runs implements it
+        (the default raises :class:`KitNotImplemented` saying so); ``build`` may call it too."""
+        raise _missing(self, "build_law(model, gains: dict, tau_max=0.0)",
+                       "return the geometric law on plant model with the spec's controller gains (gains[\"lambda\"], "
+                       "gains[\"k_s\"]) and torque limit tau_max, e.g. geosmc.control.SlidingModeTracking(model, "
+                       "a kinematic controller, SlidingModeGains(λ, k_s, tau_max)); build() and compare use it")
 
     @property
     def matching_rule(self) -> str:
@@ -334,7 +379,8 @@ class SystemKit:
     def controller_fmu_of(self, law):
         """(controller FMU, parameters) implementing ``law`` (compare's FMU backend)."""
         raise KitError(f"system {self.name!r}: compare's FMU backend has no controller FMU for "
-                       f"{type(law).__name__}; use --backend python")
+                       f"{type(law).__name__}; use --backend python (or implement controller_fmu_of(law) -> "
+                       f"(controller FMU model, {{parameter: value}}))")
 
     # -- campaigns (geosmc.campaign) ------------------------------------------------------------------------------
     campaign_metric_names: tuple = ()  # the row's metric columns after the shared ones
@@ -345,7 +391,8 @@ class SystemKit:
 
     def campaign_sample(self, data: dict, camp: dict, seed: int, index: int, s) -> None:
         """Draw run ``index``'s inputs into the Sample ``s`` (and ``data``, the run's tables)."""
-        raise KitError(f"system {self.name!r} has no campaign sampler")
+        raise KitError(f"system {self.name!r} has no campaign sampler (set campaign_schema and implement "
+                       f"campaign_sample(data, camp, seed, index, s), drawing run index's inputs into the Sample s)")
 
     def campaign_metrics(self, data: dict, res, t, err, tau, dt, wheel) -> dict:
         """The kit's metric columns (and ``saturation_time``) of one run."""
@@ -368,9 +415,20 @@ class SystemKit:
 
     def campaign_result(self, raw, model: str):
         """The series the campaign's metrics read from a baseline controller FMU's raw co-simulation record."""
-        raise KitError(f"system {self.name!r}: campaigns over baselines are not wired")
+        raise KitError(f"system {self.name!r}: campaigns over baselines are not wired (implement "
+                       f"campaign_result(raw, model) -> the series the campaign's metrics read from a baseline "
+                       f"controller FMU's raw record)")
 
     # -- figures (geosmc.scenarios.output) -------------------------------------------------------------------------
+    def xi_units(self, spec) -> str:
+        """The unit of the body velocity ξ of ``spec``'s plant (tracking.png's panel (b)): ``body_velocity_units``
+        when the kit sets it, else the plant's group's ``algebra_units`` (the plant built from the spec); "" when
+        neither says."""
+        if self.body_velocity_units is not None:
+            return self.body_velocity_units
+        group = getattr(self.build(spec).plant, "group", None)
+        return str(getattr(group, "algebra_units", ""))
+
     def figures(self, res, out, name: str, reference=None) -> None:
         """Draw the system's own figures of a run into folder ``out`` (the shared four-panel tracking.png is drawn
         for every system; none more by default)."""
@@ -378,13 +436,15 @@ class SystemKit:
     def iosys_loop(self, spec, **kw):
         """(python-control loop with named signals, the state to linearize at) of ``spec`` (the paper kits';
         any unconstrained kit has the generic one: geosmc.analysis.generic_linear)."""
-        raise KitError(f"system {self.name!r} has no named-signal loop; use geosmc.analysis.generic_linear")
+        raise KitError(f"system {self.name!r} has no named-signal loop (iosys_loop(spec) -> (python-control loop, "
+                       f"state to linearize at)); use geosmc.analysis.generic_linear")
 
     def fmu_chart(self, spec):
         """The chart of the FMU loop's linearization (geosmc.analysis.fmu_linear): an object with ``dim``,
         ``states(x)`` -> {plant FMU state: value}, ``rates(x, derivatives)`` -> ẋ, ``reference_inputs()`` ->
         {controller input: value at the identity}, x = (z = log g, ṙ) with the momentum and shape at 0."""
-        raise KitError(f"system {self.name!r}: no FMU linearization chart (--from-fmus)")
+        raise KitError(f"system {self.name!r}: no FMU linearization chart for --from-fmus (implement "
+                       f"fmu_chart(spec) -> an object with dim, states(x), rates(x, derivatives), reference_inputs())")
 
     # -- analysis -----------------------------------------------------------------------------------------------
     def analysis_case(self, spec, quick: bool = True, progress: bool = False) -> dict | None:

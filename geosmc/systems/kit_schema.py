@@ -140,9 +140,20 @@ class TableSchemaKit(SystemKit):
             import tomllib
         except ModuleNotFoundError:  # Python 3.10
             import tomli as tomllib
+        from .kit import KitNotImplemented
+
         if self.spec_dir is None:
-            raise NotImplementedError(f"system {self.name!r}: spec_dir (the folder of {self.default_spec}.toml)")
-        return tomllib.loads(self.spec_dir.joinpath(f"{self.default_spec}.toml").read_text())
+            raise KitNotImplemented(f"system {self.name!r} ({type(self).__name__}) sets no spec_dir: set it to the "
+                                    f"folder holding its default spec {self.default_spec}.toml, e.g. "
+                                    f"importlib.resources.files(__package__)")
+        path = self.spec_dir.joinpath(f"{self.default_spec}.toml")
+        if not path.is_file():
+            from ..spec.fields import SpecError
+
+            raise SpecError(f"system kit {self.name!r}: its default spec {self.default_spec!r} (the defaults of its "
+                            f"specs) is missing at {path} (not packaged? list *.toml in the kit package's "
+                            f"package-data, e.g. [tool.setuptools.package-data])")
+        return tomllib.loads(path.read_text())
 
     @property
     def controllers(self):

@@ -39,6 +39,8 @@ class ArmTestbedKit(TableSchemaKit):
     builtin_specs = (SPEC,)
     fmu_roles = {}
     constrained = False
+    shape_rate_label = "joint"  # ṙ: the joint rates (rad/s)
+    body_velocity_units = "m/s"  # ξ: the base's velocity in the plane
     spec_dir = resources.files(__package__)
     default_spec = SPEC
 

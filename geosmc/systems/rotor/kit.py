@@ -38,6 +38,8 @@ class RotorKit(TableSchemaKit):
     fmu_roles = dict(ROLES)
     sensor_fmu = None
     shape_rate_series = "phi_dot"  # the wheel rate φ̇ (rad/s)
+    shape_rate_label = "wheel"
+    body_velocity_units = "rad/s"
     # result.csv: the same columns in this order on both backends, then those only one backend produces
     result_series = ("pose_error_fro", "xi_e_norm", "varsigma_norm", "tau_norm", "V_G", "W", "tau", "xi_e",
                      "varsigma", "theta_e", "theta", "Omega", "phi", "phi_dot", "p", "energy", "R", "theta_d",

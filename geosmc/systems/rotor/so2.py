@@ -33,6 +33,7 @@ class SO2Group(MatrixLieGroup):
     gives a rotation."""
 
     dim = 1
+    algebra_units = "rad/s"
     state_dim = 2
 
     def identity(self) -> np.ndarray:

@@ -40,6 +40,8 @@ class SpacecraftKit(FolderCampaign, ModuleSchemaKit):
     campaign_metric_labels = {"final_angle": "final error angle (rad)",
                               "wheel_limit_time": "time at the wheel-speed limit (s)"}
     shape_rate_series = "phi_dot"
+    shape_rate_label = "wheel"
+    body_velocity_units = "rad/s"
     modes = {"slew": "spacecraft_slew", "track": "spacecraft_track"}
 
     def keep_on_kind_change(self, table):

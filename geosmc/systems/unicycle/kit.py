@@ -40,6 +40,8 @@ class UnicycleKit(FolderCampaign, ModuleSchemaKit):
     rule_reads_reference = True
     campaign_metric_labels = {"final_distance": "final distance to the reference (m)"}
     shape_rate_series = "sigma_dot"
+    shape_rate_label = "wheel"
+    body_velocity_units = "m/s and rad/s: ξₑ = (v_x, v_y, ω)"
 
     def build(self, spec) -> Built:
         """Plant ``Unicycle(mu, J_R, J_sigma, rho, d)``, the Thm 4.2 law on the kind's SE(2) kinematic controller (or
