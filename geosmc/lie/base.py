@@ -15,6 +15,8 @@ import numpy as np
 class MatrixLieGroup(ABC):
     dim: int  # dimension of the Lie algebra
     state_dim: int  # length of the element in an ODE state vector
+    # the unit of a body velocity ξ ∈ 𝔤 in the paper's basis (figure labels; "" when the group does not fix it)
+    algebra_units: str = ""
 
     # -- group structure -----------------------------------------------------------------------------------------
     @abstractmethod

@@ -15,6 +15,8 @@ class Rn(MatrixLieGroup):
         The dimension (≥ 1); two instances of the same dimension compare equal.
     """
 
+    algebra_units = "the coordinates' unit per s"  # ξ = ẋ
+
     def __init__(self, n: int):
         if int(n) < 1:
             raise ValueError("Rn: n must be a positive integer")

@@ -36,6 +36,7 @@ class SE2Group(MatrixLieGroup):
     Use the singleton ``SE2``."""
 
     dim = 3
+    algebra_units = "m/s and rad/s: ξₑ = (v_x, v_y, ω)"
     state_dim = 3  # (x, y, θ) in an ODE state, θ unwrapped
 
     def identity(self) -> np.ndarray:

@@ -17,6 +17,7 @@ class SO3Group(MatrixLieGroup):
     Use the singleton ``SO3``."""
 
     dim = 3
+    algebra_units = "rad/s"
     state_dim = 9  # R row-major in an ODE state
 
     def identity(self) -> np.ndarray:

@@ -68,7 +68,8 @@ def write_scenario(res, out_dir, name: str, *, reference=None, extra=None, figur
 def _write(res, out, name, reference, extra, fw, draw: bool = True) -> dict:
     kit = _kit_of(res)  # (looked up here: a figure worker then needs no registry of its own)
     if draw:
-        fw.submit(draw_tracking, res, out, name, reference, constrained=kit is not None and kit.constrained)
+        fw.submit(draw_tracking, res, out, name, reference, constrained=kit is not None and kit.constrained,
+                  xi_units=_xi_units(kit, res))
         if kit is not None:
             fw.submit(kit.figures, res, out, name, reference)
     res.to_csv(out / "result.csv", order=result_order(res))
@@ -86,16 +87,37 @@ def _write(res, out, name, reference, extra, fw, draw: bool = True) -> dict:
     return summary
 
 
-def draw_tracking(res, out, name: str, reference=None, constrained: bool | None = None) -> None:
+def draw_tracking(res, out, name: str, reference=None, constrained: bool | None = None,
+                  xi_units: str | None = None) -> None:
     """tracking.png: the four-panel figure (a job of write_scenario); ``constrained`` (default: from the result's
-    kit) labels panel (c) Thm 4.2's ς̄ (nonholonomic) or Thm 3.3's ς."""
+    kit) labels panel (c) Thm 4.2's ς̄ (nonholonomic) or Thm 3.3's ς; ``xi_units`` (default: from the result's
+    kit, :func:`_xi_units`) panel (b)'s unit of ξ."""
     from . import plots
 
+    kit = _kit_of(res) if constrained is None or xi_units is None else None
     if constrained is None:
-        kit = _kit_of(res)
         constrained = kit is not None and kit.constrained
+    if xi_units is None:
+        xi_units = _xi_units(kit, res)
     sv = "(c) ‖ς̄‖" if constrained else "(c) ‖ς‖"
-    plots.four_panel(res, Path(out) / "tracking.png", title=name, varsigma_label=sv, reference=reference)
+    plots.four_panel(res, Path(out) / "tracking.png", title=name, varsigma_label=sv, reference=reference,
+                     xi_units=xi_units)
+
+
+def _xi_units(kit, res) -> str | None:
+    """The unit of ξ of the result's plant (``SystemKit.xi_units`` of its resolved spec), None when the result has
+    no kit or spec (the figure then guesses, plots.XI_UNITS)."""
+    spec = res.meta.get("spec")
+    if kit is None or not spec:
+        return None
+    if kit.body_velocity_units is not None:
+        return kit.body_velocity_units
+    try:
+        from ..spec import load_spec
+
+        return kit.xi_units(load_spec(spec))
+    except Exception:  # a label: a kit whose build fails here must not fail the run's output
+        return None
 
 
 def _kit_of(res):

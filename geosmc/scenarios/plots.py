@@ -15,7 +15,9 @@ from matplotlib.ticker import FuncFormatter, MaxNLocator, NullLocator
 # plain Unicode labels (no mathtext: its parser and layout were a sixth of a figure's drawing time)
 PANELS = [("pose_error_fro", "(a) Frobenius ‖I − gₑ‖ (–)"), ("xi_e_norm", "(b) ‖ξₑ‖"),
           ("varsigma_norm", "(c) ‖ς‖ (rad/s)"), ("tau_norm", "(d) ‖τ‖ (N m)")]
-XI_UNITS = {True: " (rad/s)", False: " (m/s and rad/s: ξₑ = (v_x, v_y, ω))"}  # spacecraft / unicycle
+# panel (b)'s unit when the caller does not give the group's (four_panel's xi_units): by whether the run has wheel
+# speeds φ̇ (spacecraft, rotor) or not (the unicycle)
+XI_UNITS = {True: " (rad/s)", False: " (m/s and rad/s: ξₑ = (v_x, v_y, ω))"}
 # the FMU run and its Python twin: different colour, line style and width (the twin's dashes show the FMU curve
 # underneath where they coincide)
 STYLES = {"fmu": dict(lw=1.6, color="C0"), "python": dict(lw=0.9, ls="--", color="C1")}
@@ -137,9 +139,12 @@ def _positive(t, y):
     return envelope(np.asarray(t)[keep], y[keep])
 
 
-def four_panel(res, path, title: str = "", varsigma_label: str | None = None, reference=None):
+def four_panel(res, path, title: str = "", varsigma_label: str | None = None, reference=None,
+               xi_units: str | None = None):
     """The paper's four panels (log scale) of a run and, when given, its reference run; panel (d) with τ_max
-    dashed where the run has one. Returns the Figure (saved to ``path`` when it is not None)."""
+    dashed where the run has one; ``xi_units``: the unit of ξ in panel (b) (the plant's group's, e.g. "rad/s"; ""
+    for none; None: guessed from the series as XI_UNITS). Returns the Figure (saved to ``path`` when it is not
+    None)."""
     fig = Figure(figsize=(10, 6.5))
     axes = fig.subplots(2, 2, sharex=True)
     runs = [res] + ([reference] if reference is not None else [])
@@ -147,7 +152,7 @@ def four_panel(res, path, title: str = "", varsigma_label: str | None = None, re
         if key == "varsigma_norm" and varsigma_label:
             label = varsigma_label + " (rad/s)"
         if key == "xi_e_norm":
-            label += XI_UNITS["phi_dot" in res.series]
+            label += XI_UNITS["phi_dot" in res.series] if xi_units is None else (f" ({xi_units})" if xi_units else "")
         for r in runs:
             b = r.meta.get("backend", "")
             ax.semilogy(*_positive(r.t, r[key]), label=b, **STYLES.get(b, dict(lw=0.9)))

@@ -60,23 +60,32 @@ def check_kind(table: str, given: dict, kinds: dict, default_kind: str) -> tuple
 def describe_kinds(kit) -> str:
     """TOML comment lines listing every controller.kind of system ``kit`` (a SystemKit or its name) with its keys
     (``geosmc spec show``): ``key = default``, ``key (optional)`` or ``key (rule)`` for a baseline gain derived by
-    compare's gain-matching rule when absent (geosmc.spec.baselines)."""
+    compare's gain-matching rule when absent (geosmc.spec.baselines); each kind's controller FMU where the system has
+    FMUs, and the line on the rule only where a key is derived by it."""
     from ..systems import kit as _kit
 
     if isinstance(kit, str):
         kit = _kit.get(kit)
     system = kit.name
-    own = kit.fmu_models[1] if len(kit.fmu_models) > 1 else "none"
-    lines = [f"# controller.kind of a {system} spec and its keys; a key left out takes the value shown,",
-             "# (rule): derived by compare's gain-matching rule from lambda, k_s (geosmc.baselines.gains):"]
+    own = kit.controller_fmu
     base = kit.baseline_kinds
+    body, ruled = [], False
     for kind, schema in kit.controllers.items():
         fmu = base[kind].fmu if kind in base else own
         keys = []
         for k, (_, default) in schema.items():
             if default is not None:
                 keys.append(f"{k} = {default!r}")
+            elif kind in base and k in base[kind].gain_keys:
+                keys.append(f"{k} (rule)")
+                ruled = True
             else:
-                keys.append(f"{k} (rule)" if kind in base and k in base[kind].gain_keys else f"{k} (optional)")
-        lines.append(f"#   {kind} (FMU {fmu}): " + ", ".join(keys))
-    return "\n".join(lines) + "\n"
+                keys.append(f"{k} (optional)")
+        where = f" (FMU {fmu})" if fmu else (" (Python only)" if not kit.fmu_models else " (no controller FMU)")
+        body.append(f"#   {kind}{where}: " + ", ".join(keys))
+    if ruled:
+        head = [f"# controller.kind of a {system} spec and its keys; a key left out takes the value shown,",
+                "# (rule): derived by compare's gain-matching rule from lambda, k_s (geosmc.baselines.gains):"]
+    else:
+        head = [f"# controller.kind of a {system} spec and its keys; a key left out takes the value shown:"]
+    return "\n".join(head + body) + "\n"
