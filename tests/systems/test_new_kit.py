@@ -151,6 +151,8 @@ def test_python_runs_resolve_no_fmu_folder(no_fmu_folder, toy, tmp_path, capsys)
     assert rc == 0, err
     rc, out, err = run(capsys, "spec", "show", SPEC)
     assert rc == 0, err
+    rc, out, err = run(capsys, "report", SPEC, "--out", tmp_path / "rep")
+    assert rc == 0, err
 
 
 # -- 2, 5. the plant's outputs and the shape speed compare reads -----------------------------------------------------------
