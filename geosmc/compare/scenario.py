@@ -227,6 +227,38 @@ def default_controllers(kind: str) -> tuple:
 GAIN_RULES = ("rate", "peak")
 
 
+def linear_budget(law, kit, sc: Scenario | None = None) -> tuple[float, float]:
+    """compare's default decay-rate budget (α, β) (1/s) of a geometric ``law`` (SystemKit.compare_law → None): the
+    slowest and fastest −Re of the poles of its loop linearized at the identity in ``kit``'s chart
+    (geosmc.baselines.linear, along the kit's ``linearization_speed``), else — no Jacobian there, or a pole not in
+    the left half-plane — the law's λ, k_s.
+
+    Parameters
+    ----------
+    law : SlidingModeTracking
+        The geometric law (its ``gains``: ``lambda_``, ``k_s``).
+    kit : SystemKit
+        The law's system kit.
+    sc : Scenario, optional
+        The scenario (the kit's linearization speed reads it).
+
+    Returns
+    -------
+    tuple of float
+        (α, β), 1/s.
+    """
+    import numpy as np
+
+    from ..baselines.linear import jacobian
+
+    j = jacobian(law, nu=kit.linearization_speed(sc), kit=kit)
+    if j["smooth"]:
+        rates = -np.asarray(j["poles"]).real
+        if np.all(np.isfinite(rates)) and np.all(rates > 0):
+            return float(np.min(rates)), float(np.max(rates))
+    return float(law.gains.lambda_), float(law.gains.k_s)
+
+
 def make_controllers(sc: Scenario, names=None, gain_rule: str = "rate") -> dict:
     """The laws of a comparison, the baselines' gains from the matching rule (geosmc.baselines.gains).
 
@@ -263,6 +295,8 @@ def make_controllers(sc: Scenario, names=None, gain_rule: str = "rate") -> dict:
     if len(set(names)) != len(names):
         raise ValueError(f"controllers: duplicates in {names}")
     geo, alpha, beta, ctx = kit.compare_law(sc.system, sc.geometric, sc.tau_max, sc)
+    if alpha is None or beta is None:  # the kit asks for the default budget
+        alpha, beta = linear_budget(geo, kit, sc)
     family = {n: (lambda a, make=make: make(sc.system, a, beta, sc.tau_max, ctx))
               for n, make in kit.baselines.items() if make is not None}
     geo.name = "geometric_smc"

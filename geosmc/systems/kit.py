@@ -342,20 +342,11 @@ class SystemKit:
 
     def compare_law(self, model, geometric: dict, tau_max: float, scenario):
         """(the geometric law on ``model`` with the spec's gains, α, β (1/s) the matching rule tunes the baselines
-        at, ctx for the baselines' makers). By default α, β are the slowest and fastest local decay rates of the
-        geometric loop linearized at the identity in this kit's chart (geosmc.baselines.linear, −Re of its poles;
-        "same local decay rates"), and the spec's λ, k_s when the loop has no Jacobian there."""
-        law = self.build_law(model, geometric, tau_max)
-        import numpy as np
-
-        from ..baselines.linear import jacobian
-
-        j = jacobian(law, nu=self.linearization_speed(scenario), kit=self)
-        if j["smooth"]:
-            rates = -np.asarray(j["poles"]).real
-            if np.all(np.isfinite(rates)) and np.all(rates > 0):
-                return law, float(np.min(rates)), float(np.max(rates)), {}
-        return law, geometric["lambda"], geometric["k_s"], {}
+        at, ctx for the baselines' makers). α, β = None (the default) asks for compare's default budget
+        (geosmc.compare.scenario.linear_budget): the slowest and fastest local decay rates of the geometric loop
+        linearized at the identity in this kit's chart ("same local decay rates"), or the spec's λ, k_s when the loop
+        has no Jacobian there."""
+        return self.build_law(model, geometric, tau_max), None, None, {}
 
     def build_law(self, model, gains: dict, tau_max: float = 0.0):
         """The geometric law of controller gains ``gains`` (the spec's [controller] table: ``lambda``, ``k_s``, …) on

@@ -120,12 +120,16 @@ def test_simulate_equals_an_independent_integration_of_eulers_equations(rigid_bo
 
 
 def test_compare_matches_the_baseline_to_the_linearized_rates(rigid_body):
-    """compare_law (SystemKit's default): α, β are the loop's local rates (0.75, 0.75), not λ, k_s = (0.5, 1.0)."""
+    """compare's default budget (SystemKit.compare_law → None: geosmc.compare.scenario.linear_budget): α, β are the
+    loop's local rates (0.75, 0.75), not λ, k_s = (0.5, 1.0)."""
     import geosmc
+    from geosmc.compare.scenario import linear_budget
 
     spec = geosmc.load_spec(SPEC)
     plant = rigid_body.build(spec).plant
     geo, alpha, beta, ctx = rigid_body.compare_law(plant, spec["controller"], 0.0, None)
+    assert (alpha, beta) == (None, None)
+    alpha, beta = linear_budget(geo, rigid_body)
     assert alpha == pytest.approx(0.75, abs=1e-6) and beta == pytest.approx(0.75, abs=1e-6)
     pd = rigid_body.baselines["pd"](plant, alpha, beta, 0.0, ctx)
     assert pd.gains.rates == pytest.approx((0.75, 0.75), abs=1e-6)
