@@ -57,6 +57,10 @@ def check_kind(table: str, given: dict, kinds: dict, default_kind: str) -> tuple
     return kind, params
 
 
+def _a(word: str) -> str:
+    return "an" if word[:1].lower() in "aeiou" else "a"
+
+
 def describe_kinds(kit) -> str:
     """TOML comment lines listing every controller.kind of system ``kit`` (a SystemKit or its name) with its keys
     (``geosmc spec show``): ``key = default``, ``key (optional)`` or ``key (rule)`` for a baseline gain derived by
@@ -71,7 +75,7 @@ def describe_kinds(kit) -> str:
     base = kit.baseline_kinds
     body, ruled = [], False
     for kind, schema in kit.controllers.items():
-        fmu = base[kind].fmu if kind in base else own
+        fmu = base[kind].fmu if kind in base else kit.kind_fmus.get(kind, own)
         keys = []
         for k, (_, default) in schema.items():
             if default is not None:
@@ -84,8 +88,8 @@ def describe_kinds(kit) -> str:
         where = f" (FMU {fmu})" if fmu else (" (Python only)" if not kit.fmu_models else " (no controller FMU)")
         body.append(f"#   {kind}{where}: " + ", ".join(keys))
     if ruled:
-        head = [f"# controller.kind of a {system} spec and its keys; a key left out takes the value shown,",
+        head = [f"# controller.kind of {_a(system)} {system} spec and its keys; a key left out takes the value shown,",
                 "# (rule): derived by compare's gain-matching rule from lambda, k_s (geosmc.baselines.gains):"]
     else:
-        head = [f"# controller.kind of a {system} spec and its keys; a key left out takes the value shown:"]
+        head = [f"# controller.kind of {_a(system)} {system} spec and its keys; a key left out takes the value shown:"]
     return "\n".join(head + body) + "\n"

@@ -124,6 +124,9 @@ class SystemKit:
     shape_rate_label: str = "shape"
     # the unit of the body velocity ξ (tracking.png's panel (b)); None: its group's (MatrixLieGroup.algebra_units)
     body_velocity_units: str | None = None
+    # controller.kind -> its controller FMU, for the kit's own kinds whose FMU is not ``controller_fmu`` (e.g. the
+    # integral law's, with its z); baseline kinds declare theirs in ``baseline_kinds``
+    kind_fmus: dict = {}
     modes: dict = {}  # `geosmc simulate <name> --mode M` -> built-in spec; the first is the default
     spec_dir = None  # a Traversable/Path holding this kit's built-in specs when they are not in geosmc/specs
     # shared module the kit's code once lived in -> the kit's module(s) holding those names now: the old import paths

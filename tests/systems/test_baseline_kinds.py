@@ -69,3 +69,23 @@ def test_a_kind_declared_twice_differently_or_also_anothers_own_is_refused():
         for n in names:
             kit.unregister(n)
     assert "toy_pd" not in baselines.kinds()
+
+
+def test_spec_show_names_the_controller_fmu_each_kind_runs():
+    """`geosmc spec show`'s kind lines name the FMU that a run of that kind records in summary.json (controller_info,
+    the loop's own choice): integral_smc runs SpacecraftISMC / RotorISMC, not the plain law's FMU."""
+    from geosmc.spec import load_spec
+    from geosmc.spec.common import describe_kinds
+
+    checked = 0
+    for k in kit.kits():
+        if not k.fmu_models:
+            continue
+        text = describe_kinds(k)
+        base = k.builtin_specs[0]
+        for kind in k.controllers:
+            spec = load_spec(base, [f"controller.kind={kind}"])
+            fmu = k.controller_info(spec)["fmu"]
+            assert f"#   {kind} (FMU {fmu}):" in text, (k.name, kind, fmu)
+            checked += 1
+    assert checked >= 9  # the spacecraft's five kinds, the unicycle's, the rotor's

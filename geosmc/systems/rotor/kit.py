@@ -36,6 +36,7 @@ class RotorKit(TableSchemaKit):
     title = "planar rotor with one reaction wheel, SO(2) × S¹ (the spacecraft of Section 5.1 about one axis)"
     builtin_specs = (SPEC, "rotor_almost_global")
     fmu_roles = dict(ROLES)
+    kind_fmus = {"integral_smc": INTEGRAL_FMU}
     sensor_fmu = None
     shape_rate_series = "phi_dot"  # the wheel rate φ̇ (rad/s)
     shape_rate_label = "wheel"

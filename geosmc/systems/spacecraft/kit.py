@@ -12,6 +12,7 @@ class SpacecraftKit(FolderCampaign, ModuleSchemaKit):
     title = "rigid spacecraft with three reaction wheels, SO(3) × T³ (Section 5.1)"
     builtin_specs = ("spacecraft_slew", "spacecraft_track", "spacecraft_almost_global", "spacecraft_robust")
     fmu_roles = {"reference": "AttitudeReference", "controller": "SpacecraftSMC", "plant": "Spacecraft3RW"}
+    kind_fmus = {"integral_smc": "SpacecraftISMC"}  # schema.INTEGRAL_FMU
     moved = {"geosmc.systems": "geosmc.systems.spacecraft",
              "geosmc.cosim": "geosmc.systems.spacecraft.fmu", "geosmc.cosim.scenarios": "geosmc.systems.spacecraft.fmu",
              "geosmc.scenarios.twins": "geosmc.systems.spacecraft.twin",
