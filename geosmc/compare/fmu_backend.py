@@ -7,13 +7,12 @@ sensor FMU between plant and controller when sensor noise is on, the plant's env
 the controller FMU's model its own parameters). With a sensor the recorded error is the true pose's."""
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 
 from .scenario import Scenario
 
-DEFAULT_FMU_DIR = Path("build/fmus")
+DEFAULT_FMU_DIR = None  # None: geosmc.fmus.location.default_fmu_dir() ($GEOSMC_FMU_DIR, the checkout's, the cache)
 
 
 def controller_fmu(law, sc: Scenario) -> tuple[str, dict]:
@@ -27,7 +26,12 @@ def controller_fmu(law, sc: Scenario) -> tuple[str, dict]:
 def run_fmu(sc: Scenario, law, t_end: float, fmu_dir=DEFAULT_FMU_DIR) -> dict:
     """Co-simulate ``law``'s FMU on ``sc`` for t_end s; returns {"t", "tau", "rdot", "err"} at every step t_k
     (k < n = t_end/h), "series" (the co-simulation's records, "Instance.variable" -> array, t_0 … t_n),
-    "controller_fmu" and "wall_time_s"."""
+    "controller_fmu" and "wall_time_s". ``fmu_dir``: the FMUs' folder (None: geosmc.fmus.location.default_fmu_dir,
+    never the current folder)."""
+    if fmu_dir is None:
+        from ..fmus.location import default_fmu_dir
+
+        fmu_dir = default_fmu_dir()
     from ..spec import load_spec
     from ..systems import kit as _kit
 

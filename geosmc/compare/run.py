@@ -138,10 +138,10 @@ def run_one(sc: Scenario, law, t_end: float | None = None) -> dict:
 def run_one_fmu(sc: Scenario, law, t_end: float | None = None, fmu_dir=None) -> dict:
     """The same as run_one with the controller, plant and reference as FMUs (geosmc.compare.fmu_backend)."""
     from ..simulate.result import SimulationResult
-    from .fmu_backend import DEFAULT_FMU_DIR, run_fmu
+    from .fmu_backend import run_fmu
 
     t_end = sc.t_end if t_end is None else t_end
-    f = run_fmu(sc, law, t_end, DEFAULT_FMU_DIR if fmu_dir is None else fmu_dir)
+    f = run_fmu(sc, law, t_end, fmu_dir)
     act = sc.applied_actuator(law)  # the plant FMU applies the same limits (its own parameters)
     tau_app = f["tau"] if act is None else np.array([act(a, b) for a, b in zip(f["tau"], f["rdot"])])
     m = metrics(f["t"], f["err"], f["tau"], tau_app, f["rdot"], sc.h, sc.torque_limit())

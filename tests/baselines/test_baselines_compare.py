@@ -109,3 +109,4 @@ def test_spec_errors(edit, msg):
     edit(spec)
     with pytest.raises(ValueError, match=msg):
         build_scenario(spec)
+

@@ -209,3 +209,15 @@ def test_compare_no_progress_turns_the_runs_bars_off(tmp_path, capsys, monkeypat
     with pytest.raises(SystemExit):
         cli.main(["compare", "rotor_slew", "--out", str(tmp_path / "c"), *flag])
     assert seen == [shown]
+
+
+def test_library_compare_on_the_fmu_backend_finds_the_fmus_from_any_folder(tmp_path, monkeypatch, fmu_dir):
+    """geosmc.compare.compare(..., backend="fmu") without fmu_dir uses geosmc.fmus.location.default_fmu_dir, not
+    build/fmus of the current folder (which a user's own folder does not have)."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("GEOSMC_FMU_DIR", str(fmu_dir))
+    from geosmc.compare import compare
+
+    out = compare("spacecraft_slew", ["geometric_smc", "mrp_pd"], t_end=1.0, backend="fmu")
+    assert out["backend"] == "fmu" and [r["controller"] for r in out["rows"]] == ["geometric_smc", "mrp_pd"]
+    assert not (tmp_path / "build").exists()
