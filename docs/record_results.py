@@ -103,9 +103,8 @@ def _commit() -> str:
     try:
         head = subprocess.run(["git", "describe", "--always"], cwd=ROOT, capture_output=True, text=True,
                               check=True).stdout.strip()
-        changes = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".",
-                                  ":(exclude)docs/results"], cwd=ROOT, capture_output=True, text=True,
-                                 check=True).stdout.strip()
+        changes = subprocess.run(["git", "status", "--porcelain", "--", ".", ":(exclude)docs/results"], cwd=ROOT,
+                                 capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
     return head + ("-dirty" if changes else "")

@@ -17,17 +17,26 @@ from ..validation import positive
 RULE = __doc__.split("\n\n", 1)[0] + "\n\n"
 
 
-def __getattr__(name):
-    from ..systems.kit import moved
+_GENERIC = ["RULE", "PEAK_RULE", "match_peak"]
 
+
+def __getattr__(name):
+    from ..systems.kit import moved, moved_names
+
+    if name == "__all__":  # the generic names, then the kits' moved ones (``from geosmc.baselines.gains import *``)
+        return _GENERIC + [n for n in moved_names(__name__) if n not in _GENERIC]
     return moved(__name__, name)
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__getattr__("__all__")))
 
 
 PEAK_RULE = """Alternative rule "peak" (--gain-rule peak): the same family of gains as above with the kinematic rate α
 of each baseline (β, c_V and the rest unchanged) chosen by bisection on log α so that its peak applied ‖τ‖ on the
 scenario, over the window [0, T_w] (the kit's ``peak_window(t_end)``, t_end by default), equals the geometric law's
 peak over the same window (relative tolerance 1e-3 on α). The full-run peak is reported; the table says when it differs.
-Controllers that keep the spec's own gains (``SystemKit.own_gains``: integral_smc) are tuned by neither rule."""
+Controllers that keep the spec's own gains (a kit marks their makers ``SystemKit.own_gains``) are tuned by neither rule."""
 
 
 def match_peak(make_law, alpha0: float, target: float, peak_of, *, factor: float = 10.0, rtol: float = 1e-3):

@@ -13,6 +13,12 @@ import numpy as np
 import control
 
 
+def __getattr__(name):  # the kits' charts, under the names this module exported before they moved
+    from ..systems.kit import moved
+
+    return moved(__name__, name)
+
+
 def generic_field(law):
     """The closed loop at rest in the chart of geosmc.analysis.generic_linear (z = log g_e, ṙ; shape and momentum
     held at 0; a law's controller state appended, analysis.integral_linear); the torque-disturbance input is not
@@ -33,16 +39,23 @@ def generic_field(law):
 def kit_field(law, nu: float, kit=None):
     """(f, number of states, number of inputs) of ``law``'s closed loop in the chart of ``kit`` (a SystemKit or its
     name: the law's system's kit, ``SystemKit.linear_field``), or None when that kit has no chart of its own.
-    Without ``kit``: the first registered kit whose chart takes the law's system."""
+    Without ``kit``: the kit whose package holds the class of the law's plant (``law.system``), else None."""
     from ..systems import kit as registry
 
-    if kit is not None:
-        k = registry.get(kit) if isinstance(kit, str) else kit
-        return k.linear_field(law, nu)
-    for k in registry.kits():
-        field = k.linear_field(law, nu)
-        if field is not None:
-            return field
+    if kit is None:
+        kit = _owner(type(law.system).__module__, registry.kits())
+        if kit is None:
+            return None
+    k = registry.get(kit) if isinstance(kit, str) else kit
+    return k.linear_field(law, nu)
+
+
+def _owner(module: str, kits):
+    """The kit whose package (its class's module's package) holds ``module``, or None."""
+    for k in kits:
+        package = type(k).__module__.rpartition(".")[0]
+        if package and (module == package or module.startswith(package + ".")):
+            return k
     return None
 
 

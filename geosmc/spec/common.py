@@ -58,7 +58,8 @@ def check_kind(table: str, given: dict, kinds: dict, default_kind: str) -> tuple
 
 
 def _a(word: str) -> str:
-    return "an" if word[:1].lower() in "aeiou" else "a"
+    """The indefinite article of a system name as it is read aloud ("an arm_testbed", "a unicycle")."""
+    return "an" if word[:1].lower() in "aeio" else "a"
 
 
 def describe_kinds(kit) -> str:
@@ -89,7 +90,7 @@ def describe_kinds(kit) -> str:
         body.append(f"#   {kind}{where}: " + ", ".join(keys))
     if ruled:
         head = [f"# controller.kind of {_a(system)} {system} spec and its keys; a key left out takes the value shown,",
-                "# (rule): derived by compare's gain-matching rule from lambda, k_s (geosmc.baselines.gains):"]
+                "# (rule): derived by compare's gain-matching rule from lambda, k_s (the kit's part: compare.html):"]
     else:
         head = [f"# controller.kind of {_a(system)} {system} spec and its keys; a key left out takes the value shown:"]
     return "\n".join(head + body) + "\n"

@@ -5,6 +5,7 @@ import ast
 import importlib
 import subprocess
 import sys
+import types
 from pathlib import Path
 
 import geosmc
@@ -83,6 +84,18 @@ def test_the_old_import_paths_are_the_kits_objects():
     for mod in (sc_rule, uni_rule):
         for n in mod.__all__:
             assert getattr(gains, n) is getattr(mod, n)
+    # the public names geosmc.baselines.gains and .linear had before the move (at 11e07a6), star import included
+    old_gains = {"RULE", "PEAK_RULE", "match_peak", "spacecraft_budget", "mrp_gains", "INTEGRAL_POLE_FRACTION",
+                 "mrp_pid_gains", "quaternion_smc_gains", "reference_rms_speed", "kanayama_gains", "samson_gains"}
+    ns = {}
+    exec("from geosmc.baselines.gains import *", ns)
+    assert old_gains <= set(ns) and old_gains <= set(dir(gains))
+    from geosmc.baselines.linear import closed_loop, generic_field, jacobian, spacecraft_field, unicycle_field
+    from geosmc.systems.spacecraft import linear as sc_linear
+    from geosmc.systems.unicycle import linear as uni_linear
+
+    assert spacecraft_field is sc_linear.field and unicycle_field is uni_linear.field
+    assert all(callable(f) for f in (closed_loop, generic_field, jacobian))
     assert geosmc.baselines.SPACECRAFT_CONTROLLERS == tuple(kit.get("spacecraft").baselines)
     assert geosmc.baselines.UNICYCLE_CONTROLLERS == ("geometric_smc", "kanayama", "samson")
     assert geosmc.baselines.CONTROLLERS["unicycle"] is kit.get("unicycle").baselines
@@ -129,6 +142,14 @@ def test_the_linearization_chart_is_the_laws_own_kits(monkeypatch):
     asked.clear()
     f, n, m = linear.kit_field(law, 0.0, kit=kit.get("spacecraft"))
     assert asked == ["spacecraft"] and (n, m) == (6, 3)
+    asked.clear()
+    assert linear.kit_field(law, 0.0) is not None and asked == ["spacecraft"]  # no kit named: the plant's own
+
+    class Elsewhere:  # a plant class outside every kit's package (a user's SO(3) body): the generic chart
+        group = law.system.group
+
+    asked.clear()
+    assert linear.kit_field(types.SimpleNamespace(system=Elsewhere()), 0.0) is None and asked == []
     asked.clear()
     from geosmc.compare.run import linear_rates
 

@@ -183,7 +183,8 @@ def test_compare_of_a_kit_without_wheels(toy, tmp_path, capsys):
     toy()
     rc, out, err = run(capsys, "compare", SPEC, "--no-progress", "--out", tmp_path / "cmp")
     assert rc == 0, err
-    assert "| peak shape rad/s |" in out and "wheel" not in out  # the label of the kit's shape speed
+    header = next(line for line in out.splitlines() if line.startswith("| controller"))
+    assert "| peak shape rad/s |" in header and "wheel" not in header  # the label of the kit's shape speed
     header = (tmp_path / "cmp" / "compare.csv").read_text().splitlines()[0].split(",")
     assert "peak_wheel_speed_rad_s" in header  # the public column keeps its name
     row = json.loads((tmp_path / "cmp" / "compare.json").read_text())["rows"][0]

@@ -76,12 +76,6 @@ class RigidBodyKit(TableSchemaKit):
 
         return SlidingModeTracking(model, SO3LogController(), SlidingModeGains(gains["lambda"], gains["k_s"], tau_max))
 
-    def simulate_python(self, spec, **kw):
-        """The sampled-data loop at run.h with the plant integrated by fixed-step RK4 at run.h_int (the default
-        integrator is DOP853 at tight tolerances, which ignores run.h_int)."""
-        kw.setdefault("plant_integrator", "rk4")
-        return super().simulate_python(spec, **kw)
-
     # -- geosmc compare ------------------------------------------------------------------------------------------
     def _make_baselines(self):
         """The geometric law (None: built by ``build_law`` with the spec's gains) and the PD of ``pd.py``, its gains

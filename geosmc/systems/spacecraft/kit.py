@@ -23,7 +23,8 @@ class SpacecraftKit(FolderCampaign, ModuleSchemaKit):
              "geosmc.baselines": ("geosmc.systems.spacecraft.mrp_feedback", "geosmc.systems.spacecraft.quaternion_smc"),
              "geosmc.baselines.mrp_feedback": "geosmc.systems.spacecraft.mrp_feedback",
              "geosmc.baselines.quaternion_smc": "geosmc.systems.spacecraft.quaternion_smc",
-             "geosmc.baselines.gains": "geosmc.systems.spacecraft.gain_rule"}
+             "geosmc.baselines.gains": "geosmc.systems.spacecraft.gain_rule",
+             "geosmc.baselines.linear": "geosmc.systems.spacecraft.linear"}
     result_series = ("pose_error_fro", "xi_e_norm", "varsigma_norm", "tau_norm", "V_G", "W", "tau", "xi_e", "R",
                      "Omega", "phi", "phi_dot", "p", "h_inertial", "pose_error_fro_measured", "xi_e_norm_measured")
     result_series_only = {

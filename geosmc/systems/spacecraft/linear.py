@@ -37,3 +37,7 @@ def field(law):
         return np.concatenate(out)
 
     return f, 6 + nc, 3
+
+
+spacecraft_field = field  # the name geosmc.baselines.linear exported before the move (SystemKit.moved)
+__all__ = ["spacecraft_field"]

@@ -23,7 +23,8 @@ class UnicycleKit(FolderCampaign, ModuleSchemaKit):
              "geosmc.baselines": ("geosmc.systems.unicycle.kanayama", "geosmc.systems.unicycle.samson"),
              "geosmc.baselines.kanayama": "geosmc.systems.unicycle.kanayama",
              "geosmc.baselines.samson": "geosmc.systems.unicycle.samson",
-             "geosmc.baselines.gains": "geosmc.systems.unicycle.gain_rule"}
+             "geosmc.baselines.gains": "geosmc.systems.unicycle.gain_rule",
+             "geosmc.baselines.linear": "geosmc.systems.unicycle.linear"}
     result_series = ("pose_error_fro", "xi_e_norm", "varsigma_norm", "tau_norm", "V_G", "W", "tau", "x", "y", "theta",
                      "sigma", "sigma_dot", "nu", "omega", "pose_error_fro_measured", "x_meas", "y_meas", "theta_meas")
     result_series_only = {

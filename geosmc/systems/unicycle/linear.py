@@ -28,3 +28,7 @@ def field(law, nu: float):
         return np.concatenate([SE2.H(z) @ xi_e, sdd])
 
     return f, 5, 2
+
+
+unicycle_field = field  # the name geosmc.baselines.linear exported before the move (SystemKit.moved)
+__all__ = ["unicycle_field"]
