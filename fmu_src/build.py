@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Build the geosmc FMUs: FMI 2.0 and FMI 3.0, each Co-Simulation + Model Exchange in one binary.
 
-    python fmu_src/build.py --out build/fmus [--gen build/gen] [--model NAME ...] [--force]
+    python fmu_src/build.py --out build/fmus [--gen build/gen] [--model NAME ...] [--model-dir DIR ...] [--force]
 
 For each model folder fmu_src/<Model>/ (model.c + variables.json):
   1. fmu_src/tools/generate.py writes build/gen/<Model>/modelDescription.xml
@@ -14,6 +14,9 @@ For each model folder fmu_src/<Model>/ (model.c + variables.json):
      binaries/linux64/<Model>.so, sources/ (flat: everything needed by
      `fmpy compile`); <out>/fmi3/<Model>.fmu (FMI 3.0) likewise with
      binaries/x86_64-linux/<Model>.so and sources/buildDescription.xml.
+--model-dir DIR (repeatable) adds the model folders DIR/<Model>/ (variables.json + model.c) of another package
+(a system kit's own FMUs, geosmc.systems.kit.SystemKit.fmu_source_dirs), built the same way against common/;
+a model name found twice (here and in DIR, or in two DIRs) is an error naming both folders.
 Steps are skipped when their outputs are newer than all inputs (and the
 compiler command is unchanged), so repeated builds are fast and safe.
 """
@@ -32,7 +35,12 @@ import generate  # noqa: E402
 
 # every model is a folder with a variables.json (its model.c beside it): the list is read from the folders, so adding
 # a model touches only its own folder
-MODELS = sorted(d for d in os.listdir(HERE) if os.path.isfile(os.path.join(HERE, d, "variables.json")))
+def models_in(root):
+    """The model folders of ``root`` (each a folder with a variables.json), sorted."""
+    return sorted(d for d in os.listdir(root) if os.path.isfile(os.path.join(root, d, "variables.json")))
+
+
+MODELS = models_in(HERE)
 # the baseline controllers of the kits' baseline laws (geosmc/systems/<kit>/, issue 11), built with the rest; their tests: tests/baselines
 BASELINE_MODELS = ["SpacecraftMRPFeedback", "SpacecraftQuaternionSMC", "UnicycleKanayama", "UnicycleSamson"]
 COMMON = os.path.join(HERE, "common")
@@ -79,9 +87,25 @@ VERSIONS = {  # FMI version -> (glue source, FMI headers, platform folder, FMU s
 }
 
 
-def build_version(name, version, cc, cflags, fmi_inc, gen, out_dir, force):
+def model_roots(extra_dirs=()):
+    """Model -> the folder holding its model folder: these sources' models, then those of ``extra_dirs``.
+
+    Raises ValueError naming both folders when a model name is found twice."""
+    roots = {m: HERE for m in MODELS}
+    for d in extra_dirs:
+        d = os.path.abspath(d)
+        if not os.path.isdir(d):
+            raise ValueError(f"--model-dir {d}: not a folder")
+        for m in models_in(d):
+            if m in roots:
+                raise ValueError(f"model {m!r} of {d} clashes with the model {m!r} of {roots[m]}")
+            roots[m] = d
+    return roots
+
+
+def build_version(name, version, cc, cflags, fmi_inc, gen, out_dir, force, src_root=HERE):
     """Compile and zip one FMU; returns (ok, rebuilt, message)."""
-    src_dir = os.path.join(HERE, name)
+    src_dir = os.path.join(src_root, name)
     glue, fmi_headers, platform, sub = VERSIONS[version]
     sources = ["model.c", glue] + COMMON_SOURCES
     vgen = gen if version == 2 else os.path.join(gen, "fmi3")
@@ -129,14 +153,14 @@ def build_version(name, version, cc, cflags, fmi_inc, gen, out_dir, force):
     return True, False, fmu
 
 
-def build_model(name, cc, fmi_inc, gen_root, out_dir, force, cflags=None, versions=(2, 3)):
-    src_dir = os.path.join(HERE, name)
+def build_model(name, cc, fmi_inc, gen_root, out_dir, force, cflags=None, versions=(2, 3), src_root=HERE):
+    src_dir = os.path.join(src_root, name)
     gen = os.path.join(gen_root, name)
     generate.generate(src_dir, gen, ["model.c", "fmi2_glue.c"] + COMMON_SOURCES,
                       ["model.c", "fmi3_glue.c"] + COMMON_SOURCES)
     done, rebuilt = [], False
     for v in versions:
-        ok, new, what = build_version(name, v, cc, cflags or CFLAGS, fmi_inc, gen, out_dir, force)
+        ok, new, what = build_version(name, v, cc, cflags or CFLAGS, fmi_inc, gen, out_dir, force, src_root)
         if not ok:
             return name, False, what
         rebuilt |= new
@@ -148,24 +172,36 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description="Build the geosmc FMUs")
     ap.add_argument("--out", default="build/fmus")
     ap.add_argument("--gen", default=None, help="directory for generated files (default: <out>/../gen)")
-    ap.add_argument("--model", nargs="*", default=None, choices=MODELS)
+    ap.add_argument("--model", nargs="*", default=None, metavar="NAME",
+                    help="build these models only (default: every model, with those of --model-dir)")
+    ap.add_argument("--model-dir", action="append", default=[], metavar="DIR",
+                    help="another folder of model folders DIR/<Model>/ (variables.json + model.c), built against "
+                         "common/ like these sources' own (repeatable)")
     ap.add_argument("--force", action="store_true")
     ap.add_argument("-q", "--quiet", action="store_true")
     ap.add_argument("--cflags", default=None,
                     help="compiler flags replacing the defaults (e.g. for sanitizers); with --no-zip only")
     ap.add_argument("--no-zip", action="store_true", help="compile the shared libraries only (no .fmu)")
     a = ap.parse_args(argv)
+    try:
+        roots = model_roots(a.model_dir)
+    except ValueError as exc:
+        ap.error(str(exc))
+    unknown = [m for m in a.model or () if m not in roots]
+    if unknown:
+        ap.error(f"argument --model: invalid choice: {unknown[0]!r} (choose from {', '.join(sorted(roots))})")
     cc = find_cc()
     fmi_inc = fmi_include_dir()
     out_dir = os.path.abspath(a.out)
     gen_root = os.path.abspath(a.gen or os.path.join(os.path.dirname(out_dir), "gen"))
     os.makedirs(out_dir, exist_ok=True)
     os.makedirs(gen_root, exist_ok=True)
-    models = a.model or MODELS
+    models = a.model or sorted(roots)
     ok = True
     with ThreadPoolExecutor(max_workers=len(models)) as ex:
         for _name, good, msg in ex.map(lambda m: build_model(m, cc, fmi_inc, gen_root, None if a.no_zip else out_dir, a.force,
-                                         shlex.split(a.cflags) if a.cflags else None), models):
+                                         shlex.split(a.cflags) if a.cflags else None,
+                                         src_root=roots[m]), models):
             if not good:
                 ok = False
                 print(msg, file=sys.stderr)

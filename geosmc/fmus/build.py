@@ -3,7 +3,8 @@
 ``ensure_built()`` returns ``<cache>/fmus/<key>/fmus``: ``<Model>.fmu`` (FMI 2.0), ``fmi3/<Model>.fmu`` (FMI 3.0),
 each archive with ``documentation/<Model>_ref.csv`` (its default run, ``reference``) and the same CSV beside it.
 ``key`` hashes the sources, the compiler command and binary, and fmpy's version (whose FMI headers are compiled
-in). A build goes to a temporary folder renamed into place, so concurrent or interrupted builds never leave a
+in). The registered kits' own FMUs (``SystemKit.fmu_source_dirs``, ``geosmc.fmus.sources.kit_models``) are built
+with geosmc's (``fmu_src/build.py --model-dir``) and their sources hashed into ``key``. A build goes to a temporary folder renamed into place, so concurrent or interrupted builds never leave a
 half-built cache entry. The only requirement is a C compiler (``$CC``, else ``cc``): without one,
 ``ToolchainError`` (an ``OSError``: the CLI prints it as one line, exit status 2).
 """
@@ -16,7 +17,7 @@ import sys
 import zipfile
 from pathlib import Path
 
-from .sources import MODELS, cache_root, source_dir, source_hash
+from .sources import cache_root, kit_source_roots, models, source_dir, source_hash
 
 DONE = "complete"  # marker file written last into a finished cache entry
 
@@ -42,13 +43,13 @@ def _key(cc: list) -> str:
     exe = shutil.which(cc[0])
     st = os.stat(exe)
     return source_hash("\0".join(cc) + f"|{os.path.realpath(exe)}:{st.st_size}:{st.st_mtime_ns}|fmpy {fmpy.__version__}"
-                       f"|models {','.join(MODELS)}")
+                       f"|models {','.join(models())}")
 
 
 def is_complete(folder: Path) -> bool:
     return (folder / DONE).is_file() and all((folder / "fmus" / f"{m}.fmu").is_file() and
                                              (folder / "fmus" / "fmi3" / f"{m}.fmu").is_file() and
-                                             (folder / "fmus" / f"{m}_ref.csv").is_file() for m in MODELS)
+                                             (folder / "fmus" / f"{m}_ref.csv").is_file() for m in models())
 
 
 def add_reference(fmu_dir: Path, name: str) -> None:
@@ -64,10 +65,11 @@ def add_reference(fmu_dir: Path, name: str) -> None:
 
 
 def ensure_built(quiet: bool = True) -> Path:
-    """The folder with the FMUs built from the installed sources (built now if not cached).
+    """The folder with the FMUs built from the installed sources and the registered kits' own (built now if not
+    cached).
 
-    The cache is ``$GEOSMC_CACHE_DIR``, else ``~/.cache/geosmc``, keyed by a hash of the sources, the compiler and
-    fmpy.
+    The cache is ``$GEOSMC_CACHE_DIR``, else ``~/.cache/geosmc``, keyed by a hash of the sources (geosmc's and the
+    kits'), the compiler and fmpy.
 
     Parameters
     ----------
@@ -82,6 +84,8 @@ def ensure_built(quiet: bool = True) -> Path:
     ------
     ToolchainError
         No C compiler, a failed compilation or an unwritable cache (one line saying which).
+    KitError
+        A kit's FMU model named as another (``geosmc.fmus.sources.kit_models``).
     """
     cc = _compiler()
     root = cache_root() / "fmus"
@@ -98,13 +102,14 @@ def ensure_built(quiet: bool = True) -> Path:
     src = source_dir()
     if not quiet:
         print(f"geosmc: building the FMUs from {src} into {entry} (once) ...", file=sys.stderr, flush=True)
+    extra = [a for d in kit_source_roots() for a in ("--model-dir", str(d))]
     r = subprocess.run([sys.executable, str(src / "build.py"), "--out", str(tmp / "fmus"), "--gen", str(tmp / "gen"),
-                        "-q"], capture_output=True, text=True, env=dict(os.environ, CC=" ".join(cc)))
+                        "-q", *extra], capture_output=True, text=True, env=dict(os.environ, CC=" ".join(cc)))
     if r.returncode != 0:
         shutil.rmtree(tmp, ignore_errors=True)
         msg = " ".join((r.stderr or r.stdout or "unknown error").split())
         raise ToolchainError(f"building the FMUs failed: {msg[:400]}")
-    for m in MODELS:
+    for m in models():
         add_reference(tmp / "fmus", m)
     (tmp / DONE).write_text(entry.name + "\n")
     if entry.exists() and not is_complete(entry):  # left by an older, interrupted layout

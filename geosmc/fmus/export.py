@@ -1,14 +1,15 @@
 """``geosmc fmus --out DIR``: the FMUs and the SSP files of the closed loops, for other tools.
 
-DIR/fmi2/<Model>.fmu + <Model>_ref.csv, DIR/fmi3/<Model>.fmu + <Model>_ref.csv, DIR/ssp/<scenario>.ssp for every
-built-in scenario and every extra spec. Written into a temporary folder renamed into place (complete or absent).
+DIR/fmi2/<Model>.fmu + <Model>_ref.csv, DIR/fmi3/<Model>.fmu + <Model>_ref.csv (geosmc's models and the registered
+kits' own, ``geosmc.fmus.sources.models``), DIR/ssp/<scenario>.ssp for every built-in scenario and every extra spec.
+Written into a temporary folder renamed into place (complete or absent).
 """
 from __future__ import annotations
 
 import shutil
 from pathlib import Path
 
-from .sources import MODELS
+from .sources import models
 
 
 
@@ -46,7 +47,7 @@ def export(out, specs=(), quiet: bool = True) -> dict:
         with folder as tmp:
             for sub, d in (("fmi2", src), ("fmi3", src / "fmi3")):
                 (tmp / sub).mkdir()
-                for m in MODELS:
+                for m in models():
                     for f in (f"{m}.fmu", f"{m}_ref.csv"):
                         shutil.copyfile(d / f, tmp / sub / f)
                     written[sub].append(Path(out) / sub / f"{m}.fmu")

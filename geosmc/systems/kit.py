@@ -102,6 +102,11 @@ class SystemKit:
         ``fmu_models`` is the tuple of them in that order.
     sensor_fmu : str or None
         The sensor FMU put between plant and controller when measurement noise is on.
+    fmu_source_dirs : tuple
+        Folders (``pathlib.Path``, or ``importlib.resources.files(package) / "folder"`` of a package installed
+        unzipped) of the kit's own FMU sources, one model folder ``<Model>/variables.json`` + ``<Model>/model.c``
+        each, built against geosmc's ``fmu_src/common`` into the user cache and exported with geosmc's own
+        (``geosmc.fmus.sources.kit_models``; empty: the kit's FMUs, if any, are geosmc's).
     constrained : bool
         Nonholonomic (Thm 4.2) rather than unconstrained (Thm 3.3).
     """
@@ -115,6 +120,7 @@ class SystemKit:
     builtin_specs: tuple = ()
     fmu_roles: dict = {}
     sensor_fmu: str | None = None
+    fmu_source_dirs: tuple = ()  # folders of the kit's own model folders (<Model>/variables.json + model.c)
     constrained: bool = False
     demo_specs: tuple = ()  # the built-in specs `geosmc demo` runs
     # the result series of the shape velocity ṙ (wheel speeds, joint rates): "rdot" is what the Python runner

@@ -101,10 +101,10 @@ def test_fmu_run_equals_python_where_the_kit_has_fmus(system, request):
 
 
 def test_fmu_models_exist_as_folders(system):
-    from geosmc.fmus.sources import MODELS
+    from geosmc.fmus.sources import models  # geosmc's fmu_src/<Model>/ and the kits' own (fmu_source_dirs)
 
     for m in system.fmu_models + ((system.sensor_fmu,) if system.sensor_fmu else ()):
-        assert m in MODELS, m
+        assert m in models(), m
 
 
 def test_generic_linearization_matches_the_hand_derived_loop(system):
