@@ -222,3 +222,19 @@ def test_build_script_builds_a_model_dir_without_importing_geosmc(tmp_path):
 
     md = read_model_description(str(tmp_path / "out" / "fmus" / "FirstOrderLag.fmu"))
     assert [v.name for v in md.modelVariables][:2] == ["u", "y"]
+
+
+def test_the_fmu_backend_takes_the_cache_when_the_checkouts_build_lacks_a_kits_fmus(tmp_path, registered, monkeypatch):
+    """default_fmu_dir: the checkout's build/fmus (``make fmus``: geosmc's models only) while no kit ships its own
+    FMUs, else the user cache, which ensure_built fills with geosmc's and the kits' (not built here)."""
+    import geosmc.fmus.build as fbuild
+    from geosmc.fmus.location import default_fmu_dir
+
+    checkout = ROOT / "build" / "fmus"
+    if not checkout.is_dir():
+        pytest.skip("no build/fmus in this checkout")
+    monkeypatch.delenv("GEOSMC_FMU_DIR", raising=False)
+    monkeypatch.setattr(fbuild, "ensure_built", lambda quiet=True: tmp_path / "cache")
+    assert default_fmu_dir() == checkout
+    registered(toy_kit("toy_fmu_kit", kit_folder(tmp_path / "kit_fmus", ("FirstOrderLag",))))
+    assert default_fmu_dir() == tmp_path / "cache"
