@@ -94,7 +94,22 @@ def kit_source_roots() -> list:
 
 
 def model_dir(name: str) -> Path:
-    """The folder of model ``name`` (``<Model>/variables.json`` + ``model.c``): geosmc's own or a kit's."""
+    """The folder of model ``name`` (``<Model>/variables.json`` + ``model.c``): geosmc's own or a kit's.
+
+    Parameters
+    ----------
+    name : str
+        The model (``models()``).
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    KeyError
+        No such model (the message lists geosmc's and the kits').
+    """
     if name in MODELS:
         return source_dir() / name
     km = kit_models()

@@ -238,3 +238,14 @@ def test_the_fmu_backend_takes_the_cache_when_the_checkouts_build_lacks_a_kits_f
     assert default_fmu_dir() == checkout
     registered(toy_kit("toy_fmu_kit", kit_folder(tmp_path / "kit_fmus", ("FirstOrderLag",))))
     assert default_fmu_dir() == tmp_path / "cache"
+
+
+def test_model_dir_finds_geosmcs_and_a_kits_model(tmp_path, registered):
+    from geosmc.fmus.sources import model_dir, source_dir
+
+    folder = kit_folder(tmp_path / "kit_fmus", ("FirstOrderLag",))
+    registered(toy_kit("toy_fmu_kit", folder))
+    assert model_dir("AngleReference") == source_dir() / "AngleReference"
+    assert model_dir("FirstOrderLag") == folder.resolve() / "FirstOrderLag"
+    with pytest.raises(KeyError, match="FirstOrderLag"):
+        model_dir("NoSuchModel")
