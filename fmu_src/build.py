@@ -121,6 +121,10 @@ def build_version(name, version, cc, cflags, fmi_inc, gen, out_dir, force, src_r
         files[c] = os.path.join(COMMON, c)
     for h in COMMON_HEADERS:
         files[h] = os.path.join(COMMON, h)
+    for h in sorted(f for f in os.listdir(src_dir) if f.endswith(".h")):  # the model's own headers (a kit's)
+        if h in files:
+            return False, False, f"{name}: header {h} of {src_dir} has the name of a shared header (rename it)"
+        files[h] = os.path.join(src_dir, h)
     so = os.path.join(vgen, name + ".so")
     so_tmp = f"{so}.{os.getpid()}.tmp"   # unique: concurrent builds never share a temp file
     cmd = cc + cflags + ["-I", gen, "-I", COMMON, "-I", fmi_inc, *[files[f] for f in sources], "-o", so_tmp, "-lm"]

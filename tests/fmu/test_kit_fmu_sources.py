@@ -224,6 +224,50 @@ def test_build_script_builds_a_model_dir_without_importing_geosmc(tmp_path):
     assert [v.name for v in md.modelVariables][:2] == ["u", "y"]
 
 
+def test_a_kits_model_header_ships_in_the_fmus_sources_which_compile_alone(tmp_path):
+    """A kit model's own header (beside its model.c) is in the FMU's flat sources/, so that the FMU builds from its
+    sources alone (what `fmpy compile` and other importers do): the sources' .c files compiled with only sources/ and
+    the FMI headers on the include path give a library exporting the FMI functions; a header named like a shared
+    one is refused."""
+    cc = shutil.which(os.environ.get("CC", "cc").split()[0])
+    if cc is None:
+        pytest.skip("no C compiler (install gcc)")
+    import zipfile
+
+    folder = kit_folder(tmp_path / "kit_fmus", ("FirstOrderLag",))
+    lag = folder / "FirstOrderLag"
+    (lag / "lag_rate.h").write_text("static inline double lag_rate(double u, double y, double T) "
+                                    "{ return (u - y) / T; }\n")
+    (lag / "model.c").write_text(LAG_C.replace('#include "model.h"', '#include "model.h"\n#include "lag_rate.h"')
+                                 .replace("(M->r[VR_u] - M->r[VR_y]) / M->r[VR_T]",
+                                          "lag_rate(M->r[VR_u], M->r[VR_y], M->r[VR_T])"))
+    out = tmp_path / "out" / "fmus"
+    r = subprocess.run([sys.executable, str(SRC / "build.py"), "--model-dir", str(folder), "--model", "FirstOrderLag",
+                        "--out", str(out), "-q"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    import fmpy
+
+    fmi_inc = Path(fmpy.__file__).parent / "c-code"
+    src = tmp_path / "sources"
+    with zipfile.ZipFile(out / "FirstOrderLag.fmu") as z:
+        names = [n for n in z.namelist() if n.startswith("sources/")]
+        assert "sources/lag_rate.h" in names
+        for n in names:
+            (src / Path(n).name).parent.mkdir(parents=True, exist_ok=True)
+            (src / Path(n).name).write_bytes(z.read(n))
+    c_files = sorted(str(p) for p in src.glob("*.c"))
+    so = tmp_path / "lag.so"
+    r = subprocess.run([cc, "-shared", "-fPIC", "-O1", "-I", str(src), "-I", str(fmi_inc), *c_files, "-o", str(so),
+                        "-lm"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    nm = subprocess.run(["nm", "-D", "--defined-only", str(so)], capture_output=True, text=True).stdout
+    assert "fmi2DoStep" in nm and "fmi2Instantiate" in nm
+    (lag / "rules.h").write_text("/* a name of fmu_src/common */\n")
+    r = subprocess.run([sys.executable, str(SRC / "build.py"), "--model-dir", str(folder), "--model", "FirstOrderLag",
+                        "--out", str(tmp_path / "out2"), "-q", "--force"], capture_output=True, text=True)
+    assert r.returncode != 0 and "header rules.h" in (r.stdout + r.stderr) and "shared header" in (r.stdout + r.stderr)
+
+
 def test_the_fmu_backend_takes_the_cache_when_the_checkouts_build_lacks_a_kits_fmus(tmp_path, registered, monkeypatch):
     """default_fmu_dir: the checkout's build/fmus (``make fmus``: geosmc's models only) while no kit ships its own
     FMUs, else the user cache, which ensure_built fills with geosmc's and the kits' (not built here)."""
