@@ -1,4 +1,4 @@
-"""The rigid body's system kit (kind ``rigid_body``, Python only): schema, build, the law, compare's hooks.
+"""The rigid body's system kit (kind ``rigid_body``): schema, build, the law, compare's hooks, and its own FMUs.
 
 Tables and keys (SI units):
 
@@ -7,7 +7,8 @@ Tables and keys (SI units):
 - ``[reference]`` ``kind = "slew"`` (``axis``, ``angle`` rad, ``t0`` s, ``T`` s > 0; quintic rest-to-rest) |
   ``"hold"`` (``rotvec`` rad: R_d = exp(rotvec))
 - ``[initial]`` ``rotvec0`` (rad: R(0) = exp(rotvec0)), ``Omega0`` (body rate, rad/s)
-- ``[run]`` as every system; ``backend`` must be ``"python"`` (no FMUs)
+- ``[run]`` as every system; ``backend = "fmu"`` runs the loop AttitudeReference (geosmc's) → RigidBodySMC ⇄
+  RigidBody, the kit's own FMUs (``fmu_src/``, built with geosmc's by ``geosmc.fmus.ensure_built``; ``fmu.py``)
 """
 from __future__ import annotations
 
@@ -27,7 +28,13 @@ class RigidBodyKit(TableSchemaKit):
     builtin_specs = (SPEC,)
     spec_dir = importlib.resources.files(__package__)  # rigid_body_slew.toml beside this file (package data)
     default_spec = SPEC  # its tables are the defaults, its kinds the default kinds
-    fmu_roles: dict = {}  # Python only
+    # the kit's own FMU sources (package data), built against geosmc's fmu_src/common; the loop reuses geosmc's
+    # AttitudeReference (its mode 1 runs both reference kinds, fmu.reference_parameters)
+    fmu_source_dirs = (importlib.resources.files(__package__) / "fmu_src",)
+    fmu_roles = {"reference": "AttitudeReference", "controller": "RigidBodySMC", "plant": "RigidBody"}
+    # result.csv: the same columns in this order on both backends (the FMU loop records every series of the run)
+    result_series = ("pose_error_fro", "xi_e_norm", "varsigma_norm", "tau_norm", "V_G", "W", "dW_dt_theory", "tau",
+                     "xi_e", "varsigma", "xi_aux", "R", "Omega", "R_d", "Omega_d", "Omega_d_dot")
     constrained = False  # Thm 3.3
     shape_rate_series = "Omega"  # the series of ṙ (here Ω) that compare plots and campaigns read
 
@@ -75,6 +82,58 @@ class RigidBodyKit(TableSchemaKit):
         from geosmc.kinematic import SO3LogController
 
         return SlidingModeTracking(model, SO3LogController(), SlidingModeGains(gains["lambda"], gains["k_s"], tau_max))
+
+    def simulate_python(self, spec, **kw):
+        """The default runner (law held over run.h, plant RK4 at run.h_int: the FMUs' scheme) with the reference's
+        series R_d, Ω_d, Ω̇_d the FMU run records too."""
+        res = super().simulate_python(spec, **kw)
+        ref = self.build(spec).reference
+        refs = [ref(t) for t in res.t]
+        res.series.update({"R_d": np.array([np.asarray(r.g_d, float).reshape(9) for r in refs]),
+                           "Omega_d": np.array([np.asarray(r.xi_d, float) for r in refs]),
+                           "Omega_d_dot": np.array([np.asarray(r.xi_d_dot, float) for r in refs])})
+        return res
+
+    # -- the FMU loop: AttitudeReference → RigidBodySMC ⇄ RigidBody (fmu.py) -------------------------------------
+    def simulate_fmu(self, spec, fmu_dir, **kw):
+        """The loop co-simulated at run.h (geosmc.cosim.loops.loop_cosimulation), wired by port name, the result
+        named as the Python run's."""
+        from geosmc.systems.kit import KitError
+
+        from .fmu import simulate_fmu
+
+        extra = set(kw) - {"sim", "n_out", "stride"}
+        if extra:
+            raise KitError(f"system 'rigid_body': simulate_fmu takes sim, n_out, stride only, got "
+                           f"{', '.join(sorted(extra))}")
+        return simulate_fmu(spec, fmu_dir, **kw)
+
+    def cosim(self, fmu_dir, controller=None, sensor=False, loop="auto"):
+        """AttitudeReference → RigidBodySMC ⇄ RigidBody as a not yet opened CoSimulation (no sensor FMU)."""
+        from .fmu import MODELS, cosimulation
+
+        self._one_loop(controller, sensor)
+        return cosimulation(fmu_dir, loop, MODELS)
+
+    def fmu_connections(self, controller=None, sensor=False) -> list:
+        """The loop's connections [("Src.var", "Dst.var"), …], derived from the models' port names."""
+        from .fmu import connections
+
+        self._one_loop(controller, sensor)
+        return connections()
+
+    def fmu_parameters(self, spec, complete=False) -> dict:
+        """The spec as the loop's FMU parameters {"Model.var": value} (instances named as their models)."""
+        from .fmu import parameters
+
+        return parameters(spec)
+
+    def _one_loop(self, controller, sensor):
+        from geosmc.systems.kit import KitError
+
+        if controller not in (None, self.controller_fmu) or sensor:
+            raise KitError("system 'rigid_body': one FMU loop only (AttitudeReference → RigidBodySMC ⇄ RigidBody, "
+                           "no sensor)")
 
     # -- geosmc compare ------------------------------------------------------------------------------------------
     def _make_baselines(self):
