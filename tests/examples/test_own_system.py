@@ -228,8 +228,10 @@ def test_the_fmu_backend_equals_the_python_backend(rigid_body, kit_fmus, overrid
     The schemes are the same (τ held over each h = 0.01 s, the plant's nine entries of R and Ω integrated by RK4 at
     h_int = 0.01 s, R not re-orthonormalized by either), so the runs differ only by rounding (the order of the
     operations: J⁻¹ precomputed against numpy's solve, the C and numpy exp/log), which the stable loop does not
-    amplify. Measured over 3 s and over the whole 30 s of rigid_body_slew alike: R, Ω ≤ 2.3e-16, τ ≤ 1e-14 N m,
-    R_d ≤ 5.4e-15 (the two exp's); the bound 1e-12 is two orders above."""
+    amplify. Measured over these 3 s: R ≤ 5.6e-17, Ω ≤ 2.8e-17 rad/s, τ ≤ 6.7e-16 N m, R_d ≤ 1.1e-16 (the two
+    exp's); over the whole 30 s of rigid_body_slew: R, Ω ≤ 2.3e-16, τ ≤ 1.2e-14 N m. The bound 1e-12 leaves room for
+    another compiler's or numpy's rounding, and is 1e-4 of the smallest physical effect the test could miss (the
+    gyroscopic term moves Ω by ~1e-3 rad/s over 3 s, test_simulate_equals_…)."""
     import geosmc
 
     spec = geosmc.load_spec(SPEC, ["run.t_end=3.0", "run.n_out=301", *overrides])
