@@ -230,7 +230,7 @@ def test_the_fmu_backend_equals_the_python_backend(rigid_body, kit_fmus, overrid
     operations: J⁻¹ precomputed against numpy's solve, the C and numpy exp/log), which the stable loop does not
     amplify. Measured over these 3 s: R ≤ 5.6e-17, Ω ≤ 2.8e-17 rad/s, τ ≤ 6.7e-16 N m, R_d ≤ 1.1e-16 (the two
     exp's); over the whole 30 s of rigid_body_slew: R, Ω ≤ 2.3e-16, τ ≤ 1.2e-14 N m. The bound 1e-12 leaves room for
-    another compiler's or numpy's rounding, and is 1e-4 of the smallest physical effect the test could miss (the
+    another compiler's or numpy's rounding, nine orders below a physical effect the test must not miss (the
     gyroscopic term moves Ω by ~1e-3 rad/s over 3 s, test_simulate_equals_…)."""
     import geosmc
 
