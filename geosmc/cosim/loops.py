@@ -1,8 +1,9 @@
 """What every system's FMU loop needs from the master, and nothing about any system: where a model's FMU file is,
-the co-simulation of a loop of models, a result's series of one instance, and a controller instance replaced by
-another controller FMU."""
+a model's ports and the wiring of a loop by port name, the co-simulation of a loop of models, a result's series of
+one instance, and a controller instance replaced by another controller FMU."""
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 from .master import CoSimulation, group_series
@@ -12,6 +13,34 @@ def fmu_path(fmu_dir, name: str) -> str:
     """The FMU file of model ``name`` in the folder ``fmu_dir`` (a kit resolves a default folder itself:
     ``geosmc.fmus.default_fmu_dir``)."""
     return str(Path(fmu_dir) / f"{name}.fmu")
+
+
+def ports(folder) -> dict:
+    """{"inputs": [...], "outputs": [...]} of the FMU model whose folder (``<Model>/``, its variables.json) is
+    ``folder``: the base names of its inputs and outputs (a kit finds the folder: geosmc.fmus.sources.model_dir)."""
+    doc = json.loads((Path(folder) / "variables.json").read_text())
+    out: dict = {"inputs": [], "outputs": []}
+    for v in doc["variables"]:
+        if v["causality"] in ("input", "output"):
+            out[v["causality"] + "s"].append(v["name"])
+    return out
+
+
+def port_connections(models, decl: dict) -> list:
+    """[("Src.var", "Dst.var"), …]: every input of every model in ``models`` fed by the one output of that name of
+    another (the Drake-diagram rule); ``decl``: model -> :func:`ports`. Raises KitError when an input is fed by no
+    output or by more than one."""
+    from ..systems.kit import KitError
+
+    conns = []
+    for dst in models:
+        for var in decl[dst]["inputs"]:
+            srcs = [src for src in models if src != dst and var in decl[src]["outputs"]]
+            if len(srcs) != 1:
+                raise KitError(f"FMU loop {', '.join(models)}: input {dst}.{var} is fed by {len(srcs)} outputs "
+                               f"({', '.join(srcs) or 'none'}); need exactly one")
+            conns.append((f"{srcs[0]}.{var}", f"{dst}.{var}"))
+    return conns
 
 
 def loop_cosimulation(fmu_dir, models, connections: list, loop: str = "auto") -> CoSimulation:

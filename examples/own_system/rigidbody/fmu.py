@@ -8,7 +8,6 @@ R_d = exp(|rotvec| rotvec/|rotvec|), ``SO3.exp(rotvec)`` to rounding.
 """
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -36,31 +35,23 @@ def _kit_error(msg: str):
 def ports(model: str) -> dict:
     """{"inputs": [...], "outputs": [...]} of FMU ``model`` (base names, from its variables.json: the kit's own
     folder, or geosmc's sources for AttitudeReference)."""
-    folder = FMU_SRC / model
-    if not (folder / "variables.json").is_file():
-        from geosmc.fmus.sources import model_dir
+    from geosmc.cosim.loops import ports as read_ports
+    from geosmc.fmus.sources import model_dir
 
-        folder = model_dir(model)
-    doc = json.loads((folder / "variables.json").read_text())
-    out: dict = {"inputs": [], "outputs": []}
-    for v in doc["variables"]:
-        if v["causality"] in ("input", "output"):
-            out[v["causality"] + "s"].append(v["name"])
-    return out
+    folder = FMU_SRC / model
+    return read_ports(folder if (folder / "variables.json").is_file() else model_dir(model))
 
 
 def connections(models=MODELS) -> list:
-    """[("Src.var", "Dst.var"), …]: every input of every model fed by the one output of that name of another."""
-    decl = {m: ports(m) for m in models}
-    conns = []
-    for dst in models:
-        for var in decl[dst]["inputs"]:
-            srcs = [src for src in models if src != dst and var in decl[src]["outputs"]]
-            if len(srcs) != 1:
-                raise _kit_error(f"FMU loop {', '.join(models)}: input {dst}.{var} is fed by {len(srcs)} outputs "
-                                 f"({', '.join(srcs) or 'none'}); need exactly one")
-            conns.append((f"{srcs[0]}.{var}", f"{dst}.{var}"))
-    return conns
+    """[("Src.var", "Dst.var"), …]: every input of every model fed by the one output of that name of another
+    (geosmc.cosim.loops.port_connections)."""
+    from geosmc.cosim.loops import port_connections
+    from geosmc.systems.kit import KitError
+
+    try:
+        return port_connections(models, {m: ports(m) for m in models})
+    except KitError as e:
+        raise _kit_error(str(e)) from None
 
 
 def _flat(name: str, values) -> dict:

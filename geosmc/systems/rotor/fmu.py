@@ -6,11 +6,11 @@ and refuses a loop in which an input is fed by no output or by more than one.
 """
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
+from ...cosim.loops import port_connections, ports as _ports
 from ..kit import KitError
 from .kit import INTEGRAL_FMU, REFERENCE_MODES, ROLES, reference_series
 
@@ -26,28 +26,14 @@ def models_of(spec) -> tuple:
 
 def ports(model: str) -> dict:
     """{"inputs": [...], "outputs": [...]} of FMU ``model`` (base names, as in its variables.json)."""
-    from ...fmus.sources import source_dir
+    from ...fmus.sources import model_dir
 
-    doc = json.loads((source_dir() / model / "variables.json").read_text())
-    out = {"inputs": [], "outputs": []}
-    for v in doc["variables"]:
-        if v["causality"] in ("input", "output"):
-            out[v["causality"] + "s"].append(v["name"])
-    return out
+    return _ports(model_dir(model))
 
 
 def connections(models=MODELS) -> list:
     """[("Src.var", "Dst.var"), …]: every input of every model fed by the one output of that name of another."""
-    decl = {m: ports(m) for m in models}
-    conns = []
-    for dst in models:
-        for var in decl[dst]["inputs"]:
-            srcs = [src for src in models if src != dst and var in decl[src]["outputs"]]
-            if len(srcs) != 1:
-                raise KitError(f"FMU loop {', '.join(models)}: input {dst}.{var} is fed by "
-                               f"{len(srcs)} outputs ({', '.join(srcs) or 'none'}); need exactly one")
-            conns.append((f"{srcs[0]}.{var}", f"{dst}.{var}"))
-    return conns
+    return port_connections(models, {m: ports(m) for m in models})
 
 
 def parameters(spec) -> dict:
