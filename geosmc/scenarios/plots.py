@@ -15,8 +15,8 @@ from matplotlib.ticker import FuncFormatter, MaxNLocator, NullLocator
 # plain Unicode labels (no mathtext: its parser and layout were a sixth of a figure's drawing time)
 PANELS = [("pose_error_fro", "(a) Frobenius ‖I − gₑ‖ (–)"), ("xi_e_norm", "(b) ‖ξₑ‖"),
           ("varsigma_norm", "(c) ‖ς‖ (rad/s)"), ("tau_norm", "(d) ‖τ‖ (N m)")]
-# panel (b)'s unit when the caller does not give the group's (four_panel's xi_units): by whether the run has wheel
-# speeds φ̇ (spacecraft, rotor) or not (the unicycle)
+# panel (b)'s unit when the caller does not give the group's (four_panel's xi_units; the kits' callers do): by
+# whether the run records shape speeds φ̇ (a rotation group's rad/s) or not (an SE(2) velocity)
 XI_UNITS = {True: " (rad/s)", False: " (m/s and rad/s: ξₑ = (v_x, v_y, ω))"}
 # the FMU run and its Python twin: different colour, line style and width (the twin's dashes show the FMU curve
 # underneath where they coincide)
